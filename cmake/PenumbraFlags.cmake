@@ -1,0 +1,19 @@
+# Compiler flags every Penumbra target gets (design contract 1: determinism).
+# -ffp-contract=off: no fused multiply-add, so GCC and Clang, Debug and Release
+# round every float operation the same way. Never -ffast-math.
+add_library(penumbra_flags INTERFACE)
+add_library(penumbra::flags ALIAS penumbra_flags)
+target_compile_options(penumbra_flags INTERFACE
+  -ffp-contract=off -fno-fast-math
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC's -Wconversion on float expressions inside glm is noise, not signal.
+  target_compile_options(penumbra_flags INTERFACE -Wno-float-conversion)
+endif()
+if(PENUMBRA_SANITIZE)
+  target_compile_options(penumbra_flags INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(penumbra_flags INTERFACE -fsanitize=address,undefined)
+endif()
+target_compile_definitions(penumbra_flags INTERFACE
+  GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL)

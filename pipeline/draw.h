@@ -1,0 +1,768 @@
+// The draw call: vertex stage -> primitive assembly -> geometry stage -> clipping ->
+// tile binning -> rasterization in 2x2 quads -> fragment stage -> per-fragment operations.
+//
+// Shaders are template parameters, so they inline into the loops:
+//   struct VS { Out operator()(const Vertex&) const; };                 // Out is Varyings
+//   struct FS { R operator()(const In&, const FragCoord&) const; };     // or (In, FragCoord, Quad<In>)
+// where R is void (no colour), glm::vec4, FragmentOutput, or std::optional of either
+// (nullopt = discard). A fragment shader that writes gl_FragDepth returns FragmentOutput and
+// declares `static constexpr bool writes_depth = true;`.
+//
+// Determinism (design contract 1): the front end may run in parallel chunks but its output
+// is concatenated in submission order; the screen is split into 64x64 tiles, each tile is
+// rasterized by one thread, walking its bin in submission order. Every pixel therefore sees
+// its primitives in submission order for any thread count.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec4.hpp>
+
+#include "pipeline/assembly.h"
+#include "pipeline/clip.h"
+#include "pipeline/error.h"
+#include "pipeline/fragment_ops.h"
+#include "pipeline/framebuffer.h"
+#include "pipeline/geometry.h"
+#include "pipeline/raster.h"
+#include "pipeline/record.h"
+#include "pipeline/state.h"
+#include "pipeline/thread_pool.h"
+#include "pipeline/topology.h"
+#include "pipeline/varyings.h"
+
+namespace penumbra {
+
+inline constexpr int kTileSize = 64;
+
+template <class Vertex>
+struct MeshView {
+  std::span<const Vertex> vertices;
+  std::span<const std::uint32_t> indices;   // empty: non-indexed (glDrawArrays)
+  Topology topology = Topology::Triangles;
+  std::optional<std::uint32_t> restart_index;
+  std::uint32_t first = 0;                  // non-indexed: first vertex
+  std::uint32_t count = 0;                  // non-indexed: vertex count, 0 = all from first
+};
+
+// gl_FragCoord (origin lower-left, centres at +0.5), gl_FrontFacing, gl_PrimitiveID.
+struct FragCoord {
+  glm::vec4 coord{0};          // (x + 0.5, y + 0.5, window z, 1 / w_clip)
+  glm::ivec2 pixel{0};
+  bool front_facing = true;
+  std::uint32_t primitive_id = 0;
+};
+
+// A 2x2 quad of interpolated inputs: lanes (x, y), (x+1, y), (x, y+1), (x+1, y+1).
+// Lanes outside the primitive are helper lanes: interpolated (extrapolated) so derivatives
+// exist, but nothing they compute is written. Derivatives are GL's coarse ones (GLSL 4.60
+// §8.14.1): one per quad.
+template <Varyings V>
+struct Quad {
+  std::array<V, 4> lane;
+  int index = 0;               // which lane this invocation is
+  V dfdx() const { return combine_varyings(lane[1], lane[0], lane[0], 1.0f, -1.0f, 0.0f); }
+  V dfdy() const { return combine_varyings(lane[2], lane[0], lane[0], 1.0f, -1.0f, 0.0f); }
+};
+
+struct FragmentOutput {
+  std::array<glm::vec4, kMaxColorTargets> color{};
+  float depth = 0.0f;          // used only when the shader declares writes_depth
+};
+
+// Pass as the geometry shader to draw without one.
+struct NoGeometryShader {};
+
+// Statistics of one draw: integers summed over threads, so deterministic too.
+struct DrawStats {
+  std::uint64_t vertices_shaded = 0;
+  std::uint64_t primitives_assembled = 0;
+  std::uint64_t gs_invocations = 0;
+  std::uint64_t gs_vertices_emitted = 0;
+  std::uint64_t gs_vertices_dropped = 0;
+  std::uint64_t primitives_clipped = 0;      // needed real clipping
+  std::uint64_t primitives_rejected = 0;     // entirely outside, or non-finite
+  std::uint64_t triangles_degenerate = 0;
+  std::uint64_t triangles_culled = 0;
+  std::uint64_t primitives_rasterized = 0;   // set up and binned
+  std::uint64_t tiles_touched = 0;
+  std::uint64_t tiles_skipped = 0;           // empty tiles never visited
+  std::uint64_t quads = 0;
+  std::uint64_t fragments = 0;               // covered samples
+  std::uint64_t fragments_shaded = 0;
+  std::uint64_t stencil_failed = 0;
+  std::uint64_t depth_failed = 0;
+  std::uint64_t discarded = 0;
+  std::uint64_t fragments_passed = 0;
+  std::uint64_t values_sanitized = 0;        // NaN / Inf outputs replaced (contract 3)
+  bool fragment_work_skipped = false;        // the draw could write nothing
+
+  DrawStats& operator+=(const DrawStats& o);
+};
+
+// Skips are switchable (design contract 4); each has a test that the image is identical.
+struct PipelineOptions {
+  int threads = 0;                 // 0 = hardware concurrency
+  bool early_tests = true;         // depth/stencil before the fragment shader where GL allows
+  bool skip_empty_tiles = true;    // visit only tiles whose bin is non-empty
+  bool skip_null_draws = true;     // no fragment work when colour, depth and stencil writes are all off
+};
+
+namespace detail {
+
+template <class T> struct is_optional : std::false_type {};
+template <class T> struct is_optional<std::optional<T>> : std::true_type {};
+
+template <class FS, class V>
+constexpr bool fs_takes_quad = requires(const FS& fs, const V& v, const FragCoord& f, const Quad<V>& q) { fs(v, f, q); };
+
+template <class FS, class V>
+auto fs_result_type() {
+  if constexpr (fs_takes_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>()))>{};
+  else return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>()))>{};
+}
+template <class FS, class V>
+using fs_result_t = typename decltype(fs_result_type<FS, V>())::type;
+
+template <class FS>
+constexpr bool fs_writes_depth() {
+  if constexpr (requires { FS::writes_depth; }) return FS::writes_depth;
+  else return false;
+}
+
+template <class R>
+constexpr int outputs_of() {
+  if constexpr (std::is_void_v<R>) return 0;
+  else if constexpr (is_optional<R>::value) return outputs_of<typename R::value_type>();
+  else if constexpr (std::is_same_v<R, glm::vec4>) return 1;
+  else if constexpr (std::is_same_v<R, FragmentOutput>) return kMaxColorTargets;
+  else static_assert(sizeof(R) == 0, "fragment shader must return void, glm::vec4, FragmentOutput or std::optional of them");
+}
+
+struct Shaded {
+  std::array<glm::vec4, kMaxColorTargets> color{};
+  float depth = 0.0f;
+  bool discard = false;
+};
+
+template <class R>
+inline void normalize_output(R&& r, Shaded& s) {
+  using T = std::decay_t<R>;
+  if constexpr (is_optional<T>::value) {
+    if (!r) { s.discard = true; return; }
+    normalize_output(*r, s);
+  } else if constexpr (std::is_same_v<T, glm::vec4>) {
+    s.color[0] = r;
+  } else {
+    s.color = r.color;
+    s.depth = r.depth;
+  }
+}
+
+// Counts what the draw can write; with nothing, no fragment needs to run (GL semantics are
+// unchanged: a fragment that cannot write has no visible effect).
+inline bool stencil_can_write(const StencilState& s) {
+  auto face = [](const StencilFaceState& f) {
+    return f.write_mask != 0 && (f.sfail != StencilOp::Keep || f.dpfail != StencilOp::Keep || f.dppass != StencilOp::Keep);
+  };
+  return s.test && (face(s.front) || face(s.back));
+}
+
+template <Varyings V>
+struct RasterTriangle {
+  TriangleSetup s;
+  std::array<V, 3> v;          // in setup order; flat floats hold the provoking vertex's values
+  std::uint32_t primitive_id;
+};
+
+template <Varyings V>
+struct RasterLine {
+  LineSetup s;
+  std::array<V, 2> v;
+  std::uint32_t primitive_id;
+};
+
+template <Varyings V>
+struct RasterPoint {
+  WindowVertex w;
+  V v;
+  int x0, y0, x1, y1;
+  std::uint32_t primitive_id;
+};
+
+template <Varyings V>
+struct FrontEndOutput {
+  std::vector<RasterTriangle<V>> triangles;
+  std::vector<RasterLine<V>> lines;
+  std::vector<RasterPoint<V>> points;
+  DrawStats stats;
+};
+
+}  // namespace detail
+
+// The vertex stage on its own: vs applied to each vertex, in order.
+template <class VS, class Vertex>
+auto run_vertex_stage(const VS& vs, std::span<const Vertex> vertices) {
+  using Out = std::decay_t<decltype(vs(vertices[0]))>;
+  std::vector<Out> out;
+  out.reserve(vertices.size());
+  for (const auto& v : vertices) out.push_back(vs(v));
+  return out;
+}
+
+class Pipeline {
+ public:
+  explicit Pipeline(PipelineOptions options = {});
+  ~Pipeline();
+
+  int threads() const;
+  void set_threads(int threads);
+  const PipelineOptions& options() const { return options_; }
+  void set_options(const PipelineOptions& o);
+
+  // Attach a record (or nullptr): each following draw replaces its contents with what that
+  // draw produced. Recording runs the front end in one chunk; the image is unchanged.
+  void set_record(DrawRecord* record) { record_ = record; }
+
+  template <class Vertex, class VS, class FS>
+  DrawStats draw(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs, const FS& fs) {
+    return draw_impl(fb, st, mesh, vs, NoGeometryShader{}, fs);
+  }
+  template <class Vertex, class VS, class GS, class FS>
+  DrawStats draw(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs, const GS& gs,
+                 const FS& fs) {
+    return draw_impl(fb, st, mesh, vs, gs, fs);
+  }
+
+ private:
+  template <class Vertex, class VS, class GS, class FS>
+  DrawStats draw_impl(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs,
+                      const GS& gs, const FS& fs);
+
+  PipelineOptions options_;
+  std::unique_ptr<ThreadPool> pool_;
+  DrawRecord* record_ = nullptr;
+  std::vector<std::vector<std::uint32_t>> bins_;   // reused across draws
+};
+
+// ---------------------------------------------------------------------------------------
+// Implementation.
+
+namespace detail {
+
+struct DrawContext {
+  const DrawState* st;
+  Framebuffer* fb;
+  Viewport vp;
+  ClipConfig clip;
+  Rect rect;                   // viewport ∩ framebuffer ∩ scissor
+};
+
+// Clips one triangle and appends its set-up sub-triangles. a, b, c in input order;
+// `provoking` is 0, 1 or 2.
+template <Varyings V>
+void emit_triangle(const DrawContext& ctx, const V& a, const V& b, const V& c, int provoking, std::uint32_t prim_id,
+                   FrontEndOutput<V>& out, DrawRecord* rec) {
+  const std::array<glm::vec4, 3> pos = {a.position, b.position, c.position};
+  ClippedPolygon poly;
+  clip_triangle(pos, ctx.clip, poly);
+  if (poly.count < 3) { ++out.stats.primitives_rejected; return; }
+  const V* in[3] = {&a, &b, &c};
+  const V& prov = *in[provoking];
+  auto store = [&](const WindowVertex w[3], const V* verts[3], std::int64_t facing) {
+    RasterTriangle<V> t;
+    const SetupResult r = setup_triangle(w, facing, ctx.st->raster, ctx.rect, t.s);
+    if (r == SetupResult::Degenerate) { ++out.stats.triangles_degenerate; return; }
+    if (r == SetupResult::Culled) { ++out.stats.triangles_culled; return; }
+    if (r == SetupResult::Empty) return;
+    for (int k = 0; k < 3; ++k) {
+      t.v[k] = *verts[t.s.order[k]];
+      apply_flat(t.v[k], prov);
+    }
+    t.primitive_id = prim_id;
+    ++out.stats.primitives_rasterized;
+    out.triangles.push_back(t);
+  };
+  if (!poly.clipped) {
+    const WindowVertex w[3] = {to_window(pos[0], ctx.vp), to_window(pos[1], ctx.vp), to_window(pos[2], ctx.vp)};
+    if (rec) rec->post_clip.push_back({PrimitiveKind::Triangle, prim_id, {record_vertex(a), record_vertex(b), record_vertex(c)}});
+    store(w, in, signed_area2(w));
+    return;
+  }
+  ++out.stats.primitives_clipped;
+  std::array<V, ClippedPolygon::kMaxVertices> pv;
+  std::array<WindowVertex, ClippedPolygon::kMaxVertices> wv;
+  for (int i = 0; i < poly.count; ++i) {
+    const glm::vec3 wt = poly.v[i].weights;
+    pv[i] = combine_varyings(a, b, c, wt.x, wt.y, wt.z);
+    pv[i].position = poly.v[i].position;
+    wv[i] = to_window(poly.v[i].position, ctx.vp);
+  }
+  std::int64_t area = 0;
+  for (int i = 1; i + 1 < poly.count; ++i) {
+    const WindowVertex w[3] = {wv[0], wv[i], wv[i + 1]};
+    area += signed_area2(w);
+  }
+  for (int i = 1; i + 1 < poly.count; ++i) {
+    const WindowVertex w[3] = {wv[0], wv[i], wv[i + 1]};
+    const V* verts[3] = {&pv[0], &pv[i], &pv[i + 1]};
+    if (rec) rec->post_clip.push_back({PrimitiveKind::Triangle, prim_id, {record_vertex(pv[0]), record_vertex(pv[i]), record_vertex(pv[i + 1])}});
+    store(w, verts, area);
+  }
+}
+
+template <Varyings V>
+void emit_line(const DrawContext& ctx, const V& a, const V& b, int provoking, std::uint32_t prim_id,
+               FrontEndOutput<V>& out, DrawRecord* rec) {
+  float t0, t1;
+  if (!clip_line(a.position, b.position, ctx.clip, t0, t1)) { ++out.stats.primitives_rejected; return; }
+  RasterLine<V> l;
+  l.v[0] = t0 > 0.0f ? lerp_varyings(a, b, t0) : a;
+  l.v[1] = t1 < 1.0f ? lerp_varyings(a, b, t1) : b;
+  if (t0 > 0.0f || t1 < 1.0f) ++out.stats.primitives_clipped;
+  const V& prov = provoking == 0 ? a : b;
+  apply_flat(l.v[0], prov);
+  apply_flat(l.v[1], prov);
+  if (rec) rec->post_clip.push_back({PrimitiveKind::Line, prim_id, {record_vertex(l.v[0]), record_vertex(l.v[1])}});
+  if (!setup_line(to_window(l.v[0].position, ctx.vp), to_window(l.v[1].position, ctx.vp), ctx.rect, l.s)) {
+    ++out.stats.triangles_degenerate;
+    return;
+  }
+  l.primitive_id = prim_id;
+  ++out.stats.primitives_rasterized;
+  out.lines.push_back(l);
+}
+
+template <Varyings V>
+void emit_point(const DrawContext& ctx, const V& a, std::uint32_t prim_id, FrontEndOutput<V>& out, DrawRecord* rec) {
+  if (!point_inside(a.position, ctx.clip)) { ++out.stats.primitives_rejected; return; }
+  RasterPoint<V> p;
+  p.w = to_window(a.position, ctx.vp);
+  p.v = a;
+  const double h = 0.5 * std::max(1.0f, ctx.st->raster.point_size) + 1.0;
+  p.x0 = std::max(ctx.rect.x, static_cast<int>(std::floor(p.w.x - h)));
+  p.y0 = std::max(ctx.rect.y, static_cast<int>(std::floor(p.w.y - h)));
+  p.x1 = std::min(ctx.rect.x + ctx.rect.width - 1, static_cast<int>(std::floor(p.w.x + h)));
+  p.y1 = std::min(ctx.rect.y + ctx.rect.height - 1, static_cast<int>(std::floor(p.w.y + h)));
+  if (rec) rec->post_clip.push_back({PrimitiveKind::Point, prim_id, {record_vertex(a)}});
+  if (p.x0 > p.x1 || p.y0 > p.y1) return;
+  p.primitive_id = prim_id;
+  ++out.stats.primitives_rasterized;
+  out.points.push_back(p);
+}
+
+// Everything one tile needs to shade fragments.
+template <Varyings V, class FS>
+struct FragmentStage {
+  using R = fs_result_t<FS, V>;
+  static constexpr int kOutputs = outputs_of<R>();
+  static constexpr bool kMayDiscard = is_optional<R>::value;
+  static constexpr bool kWritesDepth = fs_writes_depth<FS>();
+  static constexpr bool kWantsQuad = fs_takes_quad<FS, V>;
+
+  const FS* fs;
+  const DrawState* st;
+  Framebuffer* fb;
+  bool early;                  // tests before the shader
+  int targets;                 // colour targets to write (min of outputs and attachments)
+  const DrawRecord* watch_rec; // non-null when one pixel is watched
+  glm::ivec2 watch{-1, -1};
+  std::vector<RecordedFragment>* watched = nullptr;
+  DrawStats* stats;
+
+  // One covered fragment. `quad` is null unless the shader takes derivatives.
+  void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
+                const Quad<V>* quad, const glm::vec3& bary) {
+    ++stats->fragments;
+    const bool watching = watched && x == watch.x && y == watch.y;
+    RecordedFragment rf;
+    if (watching) { rf.pixel = {x, y}; rf.primitive_id = prim; rf.barycentric = bary; rf.front_facing = front; }
+    auto finish = [&] { if (watching) watched->push_back(rf); };
+    if (!finalize_depth(z, *st)) { ++stats->values_sanitized; return; }
+    if (early) {
+      const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z, front);
+      if (watching) { rf.depth = z; rf.outcome = o; }
+      if (o != TestOutcome::Pass) {
+        ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
+        finish();
+        return;
+      }
+      if constexpr (kOutputs == 0) {
+        ++stats->fragments_passed;
+        if (watching) rf.written = true;
+        finish();
+        return;
+      }
+    }
+    FragCoord fc;
+    fc.coord = glm::vec4(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f, z, inv_w);
+    fc.pixel = {x, y};
+    fc.front_facing = front;
+    fc.primitive_id = prim;
+    Shaded s;
+    ++stats->fragments_shaded;
+    if constexpr (kWantsQuad) {
+      if constexpr (std::is_void_v<R>) (*fs)(in, fc, *quad);
+      else normalize_output((*fs)(in, fc, *quad), s);
+    } else {
+      if constexpr (std::is_void_v<R>) (*fs)(in, fc);
+      else normalize_output((*fs)(in, fc), s);
+    }
+    if (watching) { rf.shaded = true; rf.color = s.color[0]; }
+    if (s.discard) {
+      ++stats->discarded;
+      if (watching) rf.discarded = true;
+      finish();
+      return;
+    }
+    if (!early) {
+      if constexpr (kWritesDepth) {
+        z = s.depth;
+        if (!finalize_depth(z, *st)) { ++stats->values_sanitized; finish(); return; }
+      }
+      const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z, front);
+      if (watching) { rf.depth = z; rf.outcome = o; }
+      if (o != TestOutcome::Pass) {
+        ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
+        finish();
+        return;
+      }
+    }
+    ++stats->fragments_passed;
+    for (int t = 0; t < targets; ++t)
+      if (fb->has_color(t) && write_color(*fb, *st, t, x, y, s.color[t])) ++stats->values_sanitized;
+    if (watching) rf.written = true;
+    finish();
+  }
+};
+
+template <Varyings V, class FS>
+void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, FragmentStage<V, FS>& stage) {
+  const TriangleSetup& s = t.s;
+  const int bx0 = std::max(s.x0, tile.x), by0 = std::max(s.y0, tile.y);
+  const int bx1 = std::min(s.x1, tile.x + tile.width - 1), by1 = std::min(s.y1, tile.y + tile.height - 1);
+  if (bx0 > bx1 || by0 > by1) return;
+  // Quads are aligned to even pixel coordinates (GL derivatives are per aligned 2x2 quad).
+  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
+  constexpr std::int64_t P = kSubPixelScale;
+  std::int64_t row[3];
+  for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
+  for (int qy = qy0; qy <= by1; qy += 2) {
+    std::int64_t e00[3] = {row[0], row[1], row[2]};
+    for (int qx = qx0; qx <= bx1; qx += 2) {
+      // Edge values of the four lanes.
+      std::int64_t e[4][3];
+      unsigned mask = 0;
+      for (int k = 0; k < 3; ++k) {
+        e[0][k] = e00[k];
+        e[1][k] = e00[k] + s.a[k] * P;
+        e[2][k] = e00[k] + s.b[k] * P;
+        e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
+      }
+      for (int l = 0; l < 4; ++l) {
+        const int x = qx + (l & 1), y = qy + (l >> 1);
+        const bool in = e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0 &&
+                        x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
+        mask |= static_cast<unsigned>(in) << l;
+      }
+      for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
+      if (!mask) continue;
+      ++stage.stats->quads;
+      float lin[4][3], persp[4][3];
+      for (int l = 0; l < 4; ++l) {
+        if (!(mask >> l & 1) && !FragmentStage<V, FS>::kWantsQuad) continue;
+        linear_barycentrics(s, e[l], lin[l]);
+        perspective_weights(lin[l], s.inv_w, persp[l]);
+      }
+      if constexpr (FragmentStage<V, FS>::kOutputs == 0 && !FragmentStage<V, FS>::kMayDiscard && !FragmentStage<V, FS>::kWritesDepth) {
+        // No colour output and no discard: the shader cannot change anything, skip the varyings.
+        if (stage.early) {
+          for (int l = 0; l < 4; ++l) {
+            if (!(mask >> l & 1)) continue;
+            const float z = interpolate_depth(s, lin[l]);
+            const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+            stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, t.v[0], nullptr,
+                           glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+          }
+          continue;
+        }
+      }
+      if constexpr (FragmentStage<V, FS>::kWantsQuad) {
+        Quad<V> q;
+        for (int l = 0; l < 4; ++l) q.lane[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+        for (int l = 0; l < 4; ++l) {
+          if (!(mask >> l & 1)) continue;
+          q.index = l;
+          const float z = interpolate_depth(s, lin[l]);
+          const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+          stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q,
+                         glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+        }
+      } else {
+        for (int l = 0; l < 4; ++l) {
+          if (!(mask >> l & 1)) continue;
+          const V in = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+          const float z = interpolate_depth(s, lin[l]);
+          const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+          stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in, nullptr,
+                         glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+        }
+      }
+    }
+    for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
+  }
+}
+
+template <Varyings V, class FS>
+void raster_line_in_tile(const RasterLine<V>& l, const Rect& tile, FragmentStage<V, FS>& stage) {
+  rasterize_line(l.s, tile, [&](int x, int y, float t) {
+    const float lin[3] = {1.0f - t, t, 0.0f};
+    const float iw3[3] = {l.s.inv_w[0], l.s.inv_w[1], 1.0f};
+    float persp[3];
+    perspective_weights(lin, iw3, persp);
+    const V in = interpolate_varyings(l.v[0], l.v[1], l.v[0], persp, lin);
+    const float z = lin[0] * l.s.z[0] + lin[1] * l.s.z[1];
+    const float iw = lin[0] * l.s.inv_w[0] + lin[1] * l.s.inv_w[1];
+    if constexpr (FragmentStage<V, FS>::kWantsQuad) {
+      Quad<V> q;
+      q.lane.fill(in);  // lines and points have no neighbours in a quad: derivatives are 0
+      stage.fragment(x, y, z, iw, true, l.primitive_id, in, &q, glm::vec3(persp[0], persp[1], 0.0f));
+    } else {
+      stage.fragment(x, y, z, iw, true, l.primitive_id, in, nullptr, glm::vec3(persp[0], persp[1], 0.0f));
+    }
+  });
+}
+
+template <Varyings V, class FS>
+void raster_point_in_tile(const RasterPoint<V>& p, const Rect& tile, float size, FragmentStage<V, FS>& stage) {
+  rasterize_point(p.w, size, tile, [&](int x, int y) {
+    if constexpr (FragmentStage<V, FS>::kWantsQuad) {
+      Quad<V> q;
+      q.lane.fill(p.v);
+      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, &q, glm::vec3(1, 0, 0));
+    } else {
+      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, nullptr, glm::vec3(1, 0, 0));
+    }
+  });
+}
+
+}  // namespace detail
+
+template <class Vertex, class VS, class GS, class FS>
+DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs,
+                              const GS& gs, const FS& fs) {
+  using VOut = std::decay_t<decltype(vs(std::declval<const Vertex&>()))>;
+  static_assert(Varyings<VOut>, "vertex shader output must be a Varyings struct (floats, with glm::vec4 position)");
+  constexpr bool kHasGS = !std::is_same_v<GS, NoGeometryShader>;
+  using Prim = std::conditional_t<kHasGS, geometry_output_t<GS, VOut>, VOut>;
+  static_assert(Varyings<Prim>, "geometry shader output must be a Varyings struct");
+
+  DrawStats stats;
+  DrawRecord* rec = record_;
+  if (rec) rec->clear();
+
+  // --- Validation: every error names what and where (design contract 5).
+  if (fb.width() == 0) throw PipelineError("draw: framebuffer has no storage");
+  detail::DrawContext ctx;
+  ctx.st = &st;
+  ctx.fb = &fb;
+  ctx.vp = st.viewport;
+  if (ctx.vp.width == 0 && ctx.vp.height == 0) { ctx.vp.width = fb.width(); ctx.vp.height = fb.height(); }
+  ctx.clip = make_clip_config(ctx.vp, st.raster.depth_clamp);
+  ctx.rect = intersect(Rect{ctx.vp.x, ctx.vp.y, ctx.vp.width, ctx.vp.height}, fb.bounds());
+  if (st.raster.scissor_test) ctx.rect = intersect(ctx.rect, st.raster.scissor);
+  if constexpr (kHasGS) {
+    if (!geometry_input_accepts(GS::input, mesh.topology))
+      throw PipelineError(std::string("draw: geometry shader input ") + to_string(GS::input) +
+                          " does not accept topology " + to_string(mesh.topology));
+  }
+
+  const std::size_t nverts = mesh.vertices.size();
+  std::vector<Primitive> prims;
+  if (mesh.indices.empty()) {
+    const std::uint64_t count = mesh.count ? mesh.count : (nverts > mesh.first ? nverts - mesh.first : 0);
+    if (std::uint64_t{mesh.first} + count > nverts)
+      throw PipelineError("draw: vertices " + std::to_string(mesh.first) + ".." + std::to_string(mesh.first + count - 1) +
+                          " are out of range for " + std::to_string(nverts) + " vertices");
+    prims = assemble_arrays(mesh.topology, mesh.first, static_cast<std::uint32_t>(count));
+  } else {
+    for (std::size_t i = 0; i < mesh.indices.size(); ++i) {
+      const std::uint32_t id = mesh.indices[i];
+      if (mesh.restart_index && id == *mesh.restart_index) continue;
+      if (id >= nverts)
+        throw PipelineError("draw: index " + std::to_string(id) + " at position " + std::to_string(i) +
+                            " is out of range for " + std::to_string(nverts) + " vertices");
+    }
+    prims = assemble(mesh.topology, mesh.indices, AssemblyOptions{mesh.restart_index});
+  }
+  stats.primitives_assembled = prims.size();
+
+  // --- Vertex stage: once per distinct vertex id, ascending, in parallel chunks.
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> slot(nverts, kNone);
+  std::vector<std::uint32_t> ids;
+  for (const auto& p : prims)
+    for (int k = 0; k < p.count; ++k) slot[p.v[k]] = 0;
+  for (std::uint32_t i = 0; i < nverts; ++i)
+    if (slot[i] != kNone) { slot[i] = static_cast<std::uint32_t>(ids.size()); ids.push_back(i); }
+  std::vector<VOut> shaded(ids.size());
+  {
+    constexpr std::size_t kChunk = 1024;
+    const std::size_t chunks = (ids.size() + kChunk - 1) / kChunk;
+    pool_->parallel_for(chunks, [&](std::size_t c, int) {
+      const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
+      for (std::size_t j = c * kChunk; j < end; ++j) shaded[j] = vs(mesh.vertices[ids[j]]);
+    });
+  }
+  stats.vertices_shaded = ids.size();
+  if (rec)
+    for (std::size_t j = 0; j < ids.size(); ++j) rec->post_vertex.push_back(record_vertex(shaded[j], ids[j]));
+
+  // --- Geometry stage, clipping and setup, in chunks concatenated in submission order.
+  const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : 512;
+  const std::size_t nchunks = (prims.size() + kPrimChunk - 1) / kPrimChunk;
+  std::vector<detail::FrontEndOutput<Prim>> chunks(nchunks);
+  pool_->parallel_for(nchunks, [&](std::size_t c, int) {
+    auto& out = chunks[c];
+    const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
+    [[maybe_unused]] std::optional<Emitter<Prim>> emitter;
+    if constexpr (kHasGS) emitter.emplace(GS::max_vertices);
+    for (std::size_t pi = c * kPrimChunk; pi < end; ++pi) {
+      const Primitive& p = prims[pi];
+      const auto prim_id = static_cast<std::uint32_t>(pi);
+      if constexpr (kHasGS) {
+        std::array<VOut, 6> in;
+        for (int k = 0; k < p.count; ++k) in[k] = shaded[slot[p.v[k]]];
+        emitter->reset();
+        invoke_geometry_shader(gs, std::span<const VOut>(in.data(), p.count), *emitter, prim_id);
+        ++out.stats.gs_invocations;
+        out.stats.gs_vertices_emitted += static_cast<std::uint64_t>(emitter->emitted());
+        out.stats.gs_vertices_dropped += static_cast<std::uint64_t>(emitter->dropped());
+        const auto& ev = emitter->vertices();
+        for_each_emitted_primitive(*emitter, GS::output, [&](std::uint32_t a, std::uint32_t b, std::uint32_t cc, std::uint32_t pv) {
+          switch (GS::output) {
+            case GeometryOutput::Points:
+              if (rec) rec->post_geometry.push_back({PrimitiveKind::Point, prim_id, {record_vertex(ev[a])}});
+              detail::emit_point(ctx, ev[a], prim_id, out, rec);
+              break;
+            case GeometryOutput::LineStrip:
+              if (rec) rec->post_geometry.push_back({PrimitiveKind::Line, prim_id, {record_vertex(ev[a]), record_vertex(ev[b])}});
+              detail::emit_line(ctx, ev[a], ev[b], 1, prim_id, out, rec);
+              break;
+            case GeometryOutput::TriangleStrip:
+              if (rec) rec->post_geometry.push_back({PrimitiveKind::Triangle, prim_id, {record_vertex(ev[a]), record_vertex(ev[b]), record_vertex(ev[cc])}});
+              detail::emit_triangle(ctx, ev[a], ev[b], ev[cc], pv == a ? 0 : pv == b ? 1 : 2, prim_id, out, rec);
+              break;
+          }
+        });
+      } else {
+        const Primitive q = strip_adjacency(p, mesh.topology);
+        const VOut* v[3] = {&shaded[slot[q.v[0]]], q.count > 1 ? &shaded[slot[q.v[1]]] : nullptr,
+                            q.count > 2 ? &shaded[slot[q.v[2]]] : nullptr};
+        switch (q.count) {
+          case 1:
+            if (rec) rec->post_geometry.push_back({PrimitiveKind::Point, prim_id, {record_vertex(*v[0])}});
+            detail::emit_point(ctx, *v[0], prim_id, out, rec);
+            break;
+          case 2:
+            if (rec) rec->post_geometry.push_back({PrimitiveKind::Line, prim_id, {record_vertex(*v[0]), record_vertex(*v[1])}});
+            detail::emit_line(ctx, *v[0], *v[1], q.provoking, prim_id, out, rec);
+            break;
+          default:
+            if (rec) rec->post_geometry.push_back({PrimitiveKind::Triangle, prim_id, {record_vertex(*v[0]), record_vertex(*v[1]), record_vertex(*v[2])}});
+            detail::emit_triangle(ctx, *v[0], *v[1], *v[2], q.provoking, prim_id, out, rec);
+            break;
+        }
+      }
+    }
+  });
+  detail::FrontEndOutput<Prim> fe;
+  for (auto& c : chunks) {
+    stats += c.stats;
+    fe.triangles.insert(fe.triangles.end(), c.triangles.begin(), c.triangles.end());
+    fe.lines.insert(fe.lines.end(), c.lines.begin(), c.lines.end());
+    fe.points.insert(fe.points.end(), c.points.begin(), c.points.end());
+  }
+  chunks.clear();
+
+  // --- Nothing to write: skip all fragment work (GL-invisible).
+  using Stage = detail::FragmentStage<Prim, FS>;
+  bool color_writes = false;
+  for (int t = 0; t < std::min(Stage::kOutputs, kMaxColorTargets); ++t)
+    color_writes = color_writes || (fb.has_color(t) && st.color_mask[t].any());
+  const bool depth_writes = st.depth.test && st.depth.write && fb.has_depth();
+  const bool stencil_writes = fb.has_stencil() && detail::stencil_can_write(st.stencil);
+  const bool watching = rec && rec->pixel.has_value();
+  if (options_.skip_null_draws && !color_writes && !depth_writes && !stencil_writes && !watching) {
+    stats.fragment_work_skipped = true;
+    return stats;
+  }
+  if (ctx.rect.empty()) return stats;
+
+  // --- Binning into absolute 64x64 tiles covering the raster rect.
+  const int tx0 = ctx.rect.x / kTileSize, ty0 = ctx.rect.y / kTileSize;
+  const int tx1 = (ctx.rect.x + ctx.rect.width - 1) / kTileSize, ty1 = (ctx.rect.y + ctx.rect.height - 1) / kTileSize;
+  const int tw = tx1 - tx0 + 1, th = ty1 - ty0 + 1;
+  const std::size_t ntiles = static_cast<std::size_t>(tw) * th;
+  if (bins_.size() < ntiles) bins_.resize(ntiles);
+  for (std::size_t i = 0; i < ntiles; ++i) bins_[i].clear();
+  auto bin = [&](std::uint32_t id, int x0, int y0, int x1, int y1) {
+    for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
+      for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx)
+        bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back(id);
+  };
+  PrimitiveKind kind;
+  if constexpr (kHasGS) kind = kind_of(GS::output);
+  else kind = kind_of(mesh.topology);
+  if (kind == PrimitiveKind::Triangle)
+    for (std::uint32_t i = 0; i < fe.triangles.size(); ++i) { const auto& s = fe.triangles[i].s; bin(i, s.x0, s.y0, s.x1, s.y1); }
+  else if (kind == PrimitiveKind::Line)
+    for (std::uint32_t i = 0; i < fe.lines.size(); ++i) { const auto& s = fe.lines[i].s; bin(i, s.x0, s.y0, s.x1, s.y1); }
+  else
+    for (std::uint32_t i = 0; i < fe.points.size(); ++i) { const auto& p = fe.points[i]; bin(i, p.x0, p.y0, p.x1, p.y1); }
+
+  std::vector<std::uint32_t> work;
+  for (std::uint32_t i = 0; i < ntiles; ++i)
+    if (!options_.skip_empty_tiles || !bins_[i].empty()) work.push_back(i);
+  stats.tiles_touched = work.size();
+  stats.tiles_skipped = ntiles - work.size();
+
+  // --- Rasterization and fragment work, one tile per task.
+  const int nworkers = pool_->size();
+  std::vector<DrawStats> wstats(static_cast<std::size_t>(nworkers));
+  std::vector<std::vector<RecordedFragment>> watched(watching ? ntiles : 0);
+  const bool early = options_.early_tests && !Stage::kMayDiscard && !Stage::kWritesDepth;
+  pool_->parallel_for(work.size(), [&](std::size_t wi, int worker) {
+    const std::uint32_t ti = work[wi];
+    const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
+    const Rect tile = intersect(Rect{tx * kTileSize, ty * kTileSize, kTileSize, kTileSize}, ctx.rect);
+    Stage stage;
+    stage.fs = &fs;
+    stage.st = &st;
+    stage.fb = &fb;
+    stage.early = early;
+    stage.targets = Stage::kOutputs;
+    stage.stats = &wstats[static_cast<std::size_t>(worker)];
+    if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
+    for (std::uint32_t id : bins_[ti]) {
+      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(fe.triangles[id], tile, stage);
+      else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(fe.lines[id], tile, stage);
+      else detail::raster_point_in_tile(fe.points[id], tile, st.raster.point_size, stage);
+    }
+  });
+  for (const auto& w : wstats) stats += w;
+  if (watching)
+    for (auto& w : watched) rec->fragments.insert(rec->fragments.end(), w.begin(), w.end());
+  return stats;
+}
+
+}  // namespace penumbra

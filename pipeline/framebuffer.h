@@ -1,0 +1,100 @@
+// Render targets: up to four colour targets, a D32F depth buffer and an 8-bit stencil buffer.
+// Storage is row-major with row 0 at the bottom, as GL window coordinates (y up).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <glm/vec4.hpp>
+
+#include "pipeline/state.h"
+
+namespace penumbra {
+
+enum class ColorFormat : std::uint8_t { RGBA8, RGBA32F, R32F };
+
+const char* to_string(ColorFormat f);
+
+// One colour attachment. RGBA8 is unsigned-normalized (GL 4.6 §2.3.5.1 conversion),
+// the float formats store IEEE floats. Stored values are never NaN or Inf (contract 3).
+class ColorTarget {
+ public:
+  ColorTarget() = default;
+  ColorTarget(ColorFormat format, int width, int height);
+
+  ColorFormat format() const { return format_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+  glm::vec4 load(int x, int y) const;
+  // Stores c after the format's conversion; returns false when c had to be sanitized
+  // (NaN or Inf replaced), so the caller can count it.
+  bool store(int x, int y, glm::vec4 c, ColorMask mask = {});
+  void clear(glm::vec4 c, const Rect& rect, ColorMask mask = {});
+
+  const std::vector<std::uint8_t>& rgba8() const { return unorm_; }
+  const std::vector<float>& floats() const { return float_; }
+  int channels() const { return format_ == ColorFormat::R32F ? 1 : 4; }
+
+ private:
+  ColorFormat format_ = ColorFormat::RGBA8;
+  int width_ = 0, height_ = 0;
+  std::vector<std::uint8_t> unorm_;  // RGBA8
+  std::vector<float> float_;         // RGBA32F (4 per pixel) or R32F (1 per pixel)
+};
+
+struct FramebufferDesc {
+  int width = 0, height = 0;
+  std::array<std::optional<ColorFormat>, kMaxColorTargets> color{ColorFormat::RGBA8};
+  bool depth = true;
+  bool stencil = true;
+};
+
+class Framebuffer {
+ public:
+  Framebuffer() = default;
+  explicit Framebuffer(const FramebufferDesc& desc);
+  Framebuffer(int width, int height) : Framebuffer(FramebufferDesc{width, height}) {}
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  Rect bounds() const { return Rect{0, 0, width_, height_}; }
+
+  bool has_color(int i) const { return i >= 0 && i < kMaxColorTargets && color_[i].has_value(); }
+  ColorTarget& color(int i);
+  const ColorTarget& color(int i) const;
+  bool has_depth() const { return !depth_.empty(); }
+  bool has_stencil() const { return !stencil_.empty(); }
+
+  float& depth(int x, int y) { return depth_[index(x, y)]; }
+  float depth(int x, int y) const { return depth_[index(x, y)]; }
+  std::uint8_t& stencil(int x, int y) { return stencil_[index(x, y)]; }
+  std::uint8_t stencil(int x, int y) const { return stencil_[index(x, y)]; }
+  const std::vector<float>& depth_data() const { return depth_; }
+  const std::vector<std::uint8_t>& stencil_data() const { return stencil_; }
+  std::vector<float>& depth_data() { return depth_; }
+  std::vector<std::uint8_t>& stencil_data() { return stencil_; }
+
+  // glClear honours the scissor and the write masks (GL 4.6 §17.4.3). Pass the draw state
+  // whose scissor and masks apply, or nothing to clear the whole buffer.
+  void clear_color(int target, glm::vec4 c, const DrawState* state = nullptr);
+  void clear_depth(float d, const DrawState* state = nullptr);
+  void clear_stencil(std::uint8_t s, const DrawState* state = nullptr);
+
+  std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width_ + x; }
+
+ private:
+  Rect clear_rect(const DrawState* state) const;
+
+  int width_ = 0, height_ = 0;
+  std::array<std::optional<ColorTarget>, kMaxColorTargets> color_;
+  std::vector<float> depth_;
+  std::vector<std::uint8_t> stencil_;
+};
+
+// Intersection of two rectangles (empty when they do not overlap).
+Rect intersect(const Rect& a, const Rect& b);
+
+}  // namespace penumbra

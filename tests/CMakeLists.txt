@@ -1,0 +1,24 @@
+# One GoogleTest executable per test source (test_clip.cpp -> test_clip), so a broken
+# file stops only itself; ctest sees every test case through gtest_discover_tests.
+include(GoogleTest)
+
+# Golden images live in the source tree; actual and diff images go to the build tree.
+set(PENUMBRA_GOLDEN_DIR ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+set(PENUMBRA_TEST_OUT_DIR ${CMAKE_BINARY_DIR}/test-output)
+
+file(GLOB TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(penumbra_test_support STATIC ${TEST_SUPPORT_SOURCES})
+target_include_directories(penumbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(penumbra_test_support PUBLIC penumbra::pipeline GTest::gtest PRIVATE OpenImageIO::OpenImageIO)
+target_compile_definitions(penumbra_test_support PUBLIC
+  PENUMBRA_GOLDEN_DIR="${PENUMBRA_GOLDEN_DIR}" PENUMBRA_TEST_OUT_DIR="${PENUMBRA_TEST_OUT_DIR}")
+
+foreach(dir pipeline)
+  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE penumbra_test_support GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  endforeach()
+endforeach()
