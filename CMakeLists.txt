@@ -24,6 +24,9 @@ find_package(Threads REQUIRED)
 
 # Everything includes from the repository root: #include "pipeline/draw.h".
 add_subdirectory(pipeline)
+add_subdirectory(shaders)
+add_subdirectory(scene)
+add_subdirectory(shadows)
 add_subdirectory(app)
 
 if(PENUMBRA_BUILD_TESTS)

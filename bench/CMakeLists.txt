@@ -1,1 +1,4 @@
-# Google Benchmark programs (filled in below).
+# Google Benchmark programs. Figures go into bench/RESULTS.md with command, machine and date.
+add_executable(bench_pipeline bench_pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE penumbra::shaders benchmark::benchmark)
+set_target_properties(bench_pipeline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

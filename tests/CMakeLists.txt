@@ -13,12 +13,16 @@ target_link_libraries(penumbra_test_support PUBLIC penumbra::pipeline GTest::gte
 target_compile_definitions(penumbra_test_support PUBLIC
   PENUMBRA_GOLDEN_DIR="${PENUMBRA_GOLDEN_DIR}" PENUMBRA_TEST_OUT_DIR="${PENUMBRA_TEST_OUT_DIR}")
 
-foreach(dir pipeline)
+# Each folder's tests link the library they test.
+set(TEST_LIBS_pipeline penumbra::pipeline)
+set(TEST_LIBS_scene penumbra::scene)
+set(TEST_LIBS_shadows penumbra::shadows)
+foreach(dir pipeline scene shadows)
   file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} PRIVATE penumbra_test_support GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE penumbra_test_support ${TEST_LIBS_${dir}} GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
   endforeach()
 endforeach()

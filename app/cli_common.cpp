@@ -1,0 +1,34 @@
+// Option parsing helpers for the penumbra command line.
+#include "app/cli_common.h"
+
+#include <charconv>
+
+namespace penumbra::app {
+
+Resolution parse_resolution(const std::string& s) {
+  const auto x = s.find_first_of("xX");
+  auto bad = [&] { return CLI::ValidationError("--res", "expected WxH with W and H in 1..16384, got '" + s + "'"); };
+  if (x == std::string::npos || x == 0 || x + 1 >= s.size()) throw bad();
+  Resolution r;
+  const char* b = s.data();
+  auto [p1, e1] = std::from_chars(b, b + x, r.width);
+  auto [p2, e2] = std::from_chars(b + x + 1, b + s.size(), r.height);
+  if (e1 != std::errc() || e2 != std::errc() || p1 != b + x || p2 != b + s.size()) throw bad();
+  if (r.width < 1 || r.height < 1 || r.width > 16384 || r.height > 16384) throw bad();
+  return r;
+}
+
+CLI::Validator resolution_validator() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        try {
+          parse_resolution(s);
+        } catch (const CLI::ValidationError& e) {
+          return "expected WxH with W and H in 1..16384";
+        }
+        return {};
+      },
+      "WxH");
+}
+
+}  // namespace penumbra::app

@@ -1,0 +1,20 @@
+// Shared pieces of the penumbra command line: option parsing helpers and error reporting.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace penumbra::app {
+
+struct Resolution {
+  int width = 640, height = 480;
+};
+
+// Parses "WxH" (e.g. 640x480); throws CLI::ValidationError naming the bad value.
+Resolution parse_resolution(const std::string& s);
+
+// A CLI11 validator for --res.
+CLI::Validator resolution_validator();
+
+}  // namespace penumbra::app

@@ -1,0 +1,173 @@
+// Texture storage, format conversion and the cube-map face rule.
+#include "pipeline/texture.h"
+
+#include <cfloat>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace penumbra {
+
+const char* to_string(TextureFormat f) {
+  switch (f) {
+    case TextureFormat::R32F: return "R32F";
+    case TextureFormat::RGBA32F: return "RGBA32F";
+    case TextureFormat::RGBA8: return "RGBA8";
+    case TextureFormat::Depth32F: return "Depth32F";
+  }
+  return "?";
+}
+
+int channel_count(TextureFormat f) {
+  return (f == TextureFormat::R32F || f == TextureFormat::Depth32F) ? 1 : 4;
+}
+
+bool is_depth(TextureFormat f) { return f == TextureFormat::Depth32F; }
+
+namespace {
+
+// Same scale as ColorTarget::load, so a texture made from an RGBA8 target fetches exactly
+// the values the target loads.
+constexpr float kInv255 = 1.0f / 255.0f;
+
+// Float -> unorm8 -> float (GL 4.6 eq. 2.3, round(clamp(f) * 255)); NaN maps to 0.
+inline float quantize_unorm8(float f) {
+  const float c = f > 0.0f ? (f < 1.0f ? f : 1.0f) : 0.0f;
+  return std::floor(c * 255.0f + 0.5f) * kInv255;
+}
+
+// Contract 3, same rule as the framebuffer: NaN becomes 0, +-Inf becomes +-FLT_MAX.
+inline float sanitize(float f) {
+  if (std::isnan(f)) return 0.0f;
+  if (std::isinf(f)) return f > 0.0f ? FLT_MAX : -FLT_MAX;
+  return f;
+}
+
+void check_size(int width, int height) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    throw std::invalid_argument("texture size " + std::to_string(width) + "x" + std::to_string(height) +
+                                " is outside 1..16384");
+}
+
+TextureFormat texture_format_of(ColorFormat f) {
+  switch (f) {
+    case ColorFormat::RGBA8: return TextureFormat::RGBA8;
+    case ColorFormat::RGBA32F: return TextureFormat::RGBA32F;
+    case ColorFormat::R32F: return TextureFormat::R32F;
+  }
+  throw std::invalid_argument("unknown colour format");
+}
+
+}  // namespace
+
+Texture2D::Texture2D(TextureFormat format, int width, int height)
+    : format_(format), width_(width), height_(height), channels_(channel_count(format)) {
+  check_size(width, height);
+  data_.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *
+                   static_cast<std::size_t>(channels_),
+               0.0f);
+}
+
+void Texture2D::set(int x, int y, glm::vec4 v) {
+  float* p = data_.data() + index(x, y) * static_cast<std::size_t>(channels_);
+  switch (format_) {
+    case TextureFormat::RGBA8:
+      for (int k = 0; k < 4; ++k) p[k] = quantize_unorm8(v[k]);
+      break;
+    case TextureFormat::RGBA32F:
+      for (int k = 0; k < 4; ++k) p[k] = sanitize(v[k]);
+      break;
+    case TextureFormat::R32F:
+    case TextureFormat::Depth32F:
+      // Depth is stored unclamped, exactly as the depth buffer holds it; comparisons clamp
+      // (see texture_compare in pipeline/sampler.h).
+      p[0] = sanitize(v.x);
+      break;
+  }
+}
+
+Texture2D Texture2D::from_depth(const Framebuffer& fb) {
+  if (!fb.has_depth())
+    throw std::invalid_argument("Texture2D::from_depth: the " + std::to_string(fb.width()) + "x" +
+                                std::to_string(fb.height()) + " framebuffer has no depth buffer");
+  Texture2D tex(TextureFormat::Depth32F, fb.width(), fb.height());
+  // Same row order (row 0 = bottom) on both sides, so this is a straight copy; sanitize
+  // anyway so a texture never holds NaN even if a buffer was poked directly.
+  const std::vector<float>& src = fb.depth_data();
+  for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = sanitize(src[i]);
+  return tex;
+}
+
+Texture2D Texture2D::from_color(const ColorTarget& target) {
+  Texture2D tex(texture_format_of(target.format()), target.width(), target.height());
+  if (target.format() == ColorFormat::RGBA8) {
+    const std::vector<std::uint8_t>& src = target.rgba8();
+    for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = static_cast<float>(src[i]) * kInv255;
+  } else {
+    const std::vector<float>& src = target.floats();
+    for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = sanitize(src[i]);
+  }
+  return tex;
+}
+
+TextureCube::TextureCube(TextureFormat format, int size) {
+  check_size(size, size);
+  faces_.reserve(6);
+  for (int i = 0; i < 6; ++i) faces_.emplace_back(format, size, size);
+}
+
+TextureCube::TextureCube(std::vector<Texture2D> faces) : faces_(std::move(faces)) {
+  if (faces_.size() != 6)
+    throw std::invalid_argument("TextureCube needs 6 faces, got " + std::to_string(faces_.size()));
+  const Texture2D& f0 = faces_[0];
+  for (std::size_t i = 0; i < 6; ++i) {
+    const Texture2D& f = faces_[i];
+    if (f.width() != f.height() || f.width() != f0.width() || f.format() != f0.format())
+      throw std::invalid_argument("TextureCube face " + std::to_string(i) + " is " + to_string(f.format()) + " " +
+                                  std::to_string(f.width()) + "x" + std::to_string(f.height()) +
+                                  ", but every face must be square " + to_string(f0.format()) + " " +
+                                  std::to_string(f0.width()) + "x" + std::to_string(f0.width()));
+  }
+}
+
+const Texture2D& TextureCube::face(int i) const {
+  if (i < 0 || i >= 6) throw std::out_of_range("TextureCube has no face " + std::to_string(i));
+  return faces_[static_cast<std::size_t>(i)];
+}
+
+Texture2D& TextureCube::face(int i) {
+  if (i < 0 || i >= 6) throw std::out_of_range("TextureCube has no face " + std::to_string(i));
+  return faces_[static_cast<std::size_t>(i)];
+}
+
+CubeCoord cube_face_coord(glm::vec3 dir) {
+  for (int k = 0; k < 3; ++k) {
+    if (std::isnan(dir[k])) dir[k] = 0.0f;
+    else if (std::isinf(dir[k])) dir[k] = dir[k] > 0.0f ? FLT_MAX : -FLT_MAX;
+  }
+  const float ax = std::fabs(dir.x), ay = std::fabs(dir.y), az = std::fabs(dir.z);
+  CubeCoord c;
+  float sc = 0.0f, tc = 0.0f, ma = 0.0f;
+  // GL 4.6 table 8.19 (face, sc, tc, ma).
+  if (ax >= ay && ax >= az) {
+    ma = ax;
+    if (dir.x >= 0.0f) { c.face = 0; sc = -dir.z; tc = -dir.y; }
+    else               { c.face = 1; sc = dir.z;  tc = -dir.y; }
+  } else if (ay >= az) {
+    ma = ay;
+    if (dir.y >= 0.0f) { c.face = 2; sc = dir.x; tc = dir.z; }
+    else               { c.face = 3; sc = dir.x; tc = -dir.z; }
+  } else {
+    ma = az;
+    if (dir.z >= 0.0f) { c.face = 4; sc = dir.x;  tc = -dir.y; }
+    else               { c.face = 5; sc = -dir.x; tc = -dir.y; }
+  }
+  if (!(ma > 0.0f)) return CubeCoord{};  // zero vector: no major axis, +X centre
+  // |sc| <= ma and |tc| <= ma, and IEEE division is correctly rounded, so the quotients are
+  // already within [-1, 1]; the result is exactly within [0, 1].
+  c.st = glm::vec2(0.5f * (sc / ma + 1.0f), 0.5f * (tc / ma + 1.0f));
+  return c;
+}
+
+}  // namespace penumbra

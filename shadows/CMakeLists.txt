@@ -1,0 +1,6 @@
+# penumbra::shadows, the techniques: sequences of passes over a scene.
+file(GLOB SHADOWS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(penumbra_shadows ${SHADOWS_SOURCES})
+add_library(penumbra::shadows ALIAS penumbra_shadows)
+target_include_directories(penumbra_shadows PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(penumbra_shadows PUBLIC penumbra::shaders penumbra::scene penumbra::pipeline)

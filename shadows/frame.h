@@ -1,0 +1,63 @@
+// What every technique shares: the scene prepared as vertex buffers, camera matrices,
+// per-pass timings, and the unshadowed forward pass.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "pipeline/draw.h"
+#include "scene/scene.h"
+#include "shaders/basic.h"
+
+namespace penumbra::shadows {
+
+struct DrawableObject {
+  std::vector<shaders::MeshVertex> vertices;
+  std::vector<std::uint32_t> indices;
+  glm::mat4 model{1.0f};
+  glm::mat3 normal_matrix{1.0f};
+  glm::vec3 albedo{0.8f};
+  bool casts_shadow = true;
+
+  MeshView<shaders::MeshVertex> view() const {
+    MeshView<shaders::MeshVertex> m;
+    m.vertices = vertices;
+    m.indices = indices;
+    m.topology = Topology::Triangles;
+    return m;
+  }
+};
+
+// The scene converted once into what draws consume.
+struct PreparedScene {
+  std::vector<DrawableObject> objects;
+  scene::Camera camera;
+  scene::Light light;
+  glm::vec3 ambient{0.1f};
+};
+
+PreparedScene prepare(const scene::Scene& s);
+
+struct CameraMatrices {
+  glm::mat4 view{1.0f}, projection{1.0f}, view_projection{1.0f};
+};
+CameraMatrices camera_matrices(const scene::Camera& c, int width, int height);
+
+// Wall-clock time of each pass of a frame, in submission order.
+struct PassTimes {
+  std::vector<std::pair<std::string, double>> ms;
+  double total() const;
+};
+
+struct FrameOptions {
+  int width = 640, height = 480;
+  glm::vec4 clear_color{0.55f, 0.62f, 0.70f, 1.0f};
+};
+
+// The frame without shadows: clear, then one lit pass with depth test.
+void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t);
+
+}  // namespace penumbra::shadows
