@@ -43,10 +43,19 @@ double PassTimes::total() const {
   return t;
 }
 
+Framebuffer make_frame_buffer(int width, int height) {
+  FramebufferDesc d;
+  d.width = width;
+  d.height = height;
+  d.color = {ColorFormat::RGBA8, ColorFormat::R32F};
+  return Framebuffer(d);
+}
+
 void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t) {
   const auto start = std::chrono::steady_clock::now();
   const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
   fb.clear_color(0, o.clear_color);
+  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
   fb.clear_depth(1.0f);
   DrawState st;
   st.depth.test = true;

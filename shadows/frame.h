@@ -57,6 +57,10 @@ struct FrameOptions {
   glm::vec4 clear_color{0.55f, 0.62f, 0.70f, 1.0f};
 };
 
+// The frame buffer every technique renders into: target 0 RGBA8 lit image, target 1 R32F
+// visibility of the light (1 = lit), D32F depth, 8-bit stencil.
+Framebuffer make_frame_buffer(int width, int height);
+
 // The frame without shadows: clear, then one lit pass with depth test.
 void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t);
 

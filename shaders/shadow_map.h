@@ -1,0 +1,174 @@
+// The shadow-map shader family (report 2.2): the caster pass's vertex stage, the receiver's
+// varyings, and the visibility functions for hard shadows and percentage-closer filtering.
+// Visibility policies are small structs with `float operator()(const ShadowCoord&) const`;
+// ShadowedLambertFS<Policy> lights a fragment with one of them.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "pipeline/draw.h"
+#include "pipeline/sampler.h"
+#include "pipeline/texture.h"
+#include "shaders/basic.h"
+
+namespace penumbra::shaders {
+
+// Vertex stage of the shadow-map pass: positions into the light's clip space.
+struct ShadowCasterVS {
+  glm::mat4 light_mvp{1.0f};
+  PositionVaryings operator()(const MeshVertex& v) const { return {light_mvp * glm::vec4(v.position, 1.0f)}; }
+};
+
+struct ShadowReceiverVaryings {
+  glm::vec4 position;        // camera clip space
+  glm::vec3 world_position;
+  glm::vec3 world_normal;
+  glm::vec4 light_clip;      // the same point in the light's clip space
+  float light_depth;         // linear distance along the light's view axis
+};
+
+struct ShadowReceiverVS {
+  glm::mat4 model{1.0f};
+  glm::mat4 view_projection{1.0f};
+  glm::mat3 normal_matrix{1.0f};
+  glm::mat4 light_view_projection{1.0f};
+  glm::mat4 light_view{1.0f};
+  bool light_perspective = true;
+
+  ShadowReceiverVaryings operator()(const MeshVertex& v) const {
+    const glm::vec4 world = model * glm::vec4(v.position, 1.0f);
+    const glm::vec4 lv = light_view * world;
+    return {view_projection * world, glm::vec3(world), normal_matrix * v.normal, light_view_projection * world, -lv.z};
+  }
+};
+
+// A fragment's position in shadow-map space: uv in [0,1]^2, ref = window depth in [0,1],
+// plus the receiver plane's depth gradient d(ref)/d(uv) (Isidoro 2006, "receiver plane depth
+// bias") from the quad's screen-space derivatives, so every filter tap compares against the
+// receiver's own plane instead of the fragment's single depth (no acne under wide kernels).
+struct ShadowCoord {
+  glm::vec2 uv{0.0f};
+  float ref = 0.0f;
+  glm::vec2 dref_duv{0.0f};
+  float light_depth = 0.0f;  // linear, for PCSS
+  bool inside = false;       // false: outside the light's frustum, lit by definition
+};
+
+inline bool project_to_shadow_map(const glm::vec4& lc, glm::vec3& uvz) {
+  if (!(lc.w > 1e-20f)) return false;  // behind the light (or NaN): not in its frustum
+  const glm::vec3 ndc = glm::vec3(lc) / lc.w;
+  uvz = ndc * 0.5f + 0.5f;
+  return std::isfinite(uvz.x) && std::isfinite(uvz.y) && std::isfinite(uvz.z);
+}
+
+template <class V>
+ShadowCoord shadow_coord(const V& in, const Quad<V>* quad) {
+  ShadowCoord sc;
+  glm::vec3 p;
+  if (!project_to_shadow_map(in.light_clip, p)) return sc;
+  sc.inside = p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f;
+  sc.uv = glm::vec2(p);
+  sc.ref = std::clamp(p.z, 0.0f, 1.0f);
+  sc.light_depth = in.light_depth;
+  if (quad) {
+    glm::vec3 p1, p2, p0;
+    if (project_to_shadow_map(quad->lane[0].light_clip, p0) && project_to_shadow_map(quad->lane[1].light_clip, p1) &&
+        project_to_shadow_map(quad->lane[2].light_clip, p2)) {
+      const glm::vec3 dx = p1 - p0, dy = p2 - p0;
+      // Solve [du dv] * g = dz for g = dz/duv from the two screen directions.
+      const float det = dx.x * dy.y - dx.y * dy.x;
+      if (std::abs(det) > 1e-20f) {
+        const float gu = (dx.z * dy.y - dy.z * dx.y) / det;
+        const float gv = (dy.z * dx.x - dx.z * dy.x) / det;
+        // A plane nearly edge-on to the light has huge gradients: cap them (the polygon
+        // offset handles that case) so far taps cannot flip to lit.
+        const float cap = 64.0f;
+        if (std::isfinite(gu) && std::isfinite(gv)) sc.dref_duv = glm::clamp(glm::vec2(gu, gv), -cap, cap);
+      }
+    }
+  }
+  return sc;
+}
+
+inline Sampler shadow_sampler(Filter f) {
+  Sampler s;
+  s.mag_filter = s.min_filter = f;
+  s.wrap_s = s.wrap_t = Wrap::ClampToBorder;
+  s.border_color = glm::vec4(1.0f);   // outside the map: no occluder
+  s.compare = true;
+  s.compare_func = CompareFunc::LEqual;
+  return s;
+}
+
+// One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.
+struct HardShadow {
+  const Texture2D* map = nullptr;
+  float operator()(const ShadowCoord& sc) const {
+    if (!sc.inside) return 1.0f;
+    return texture_compare(*map, shadow_sampler(Filter::Nearest), glm::vec3(sc.uv, sc.ref));
+  }
+};
+
+// Hardware-style PCF: one bilinear-weighted compare of the four nearest texels
+// (sampler2DShadow with GL_LINEAR).
+struct BilinearShadow {
+  const Texture2D* map = nullptr;
+  float operator()(const ShadowCoord& sc) const {
+    if (!sc.inside) return 1.0f;
+    return texture_compare(*map, shadow_sampler(Filter::Linear), glm::vec3(sc.uv, sc.ref));
+  }
+};
+
+// N x N box of compares at texel spacing (report 2.2.2, Reeves et al. 1987); with
+// `bilinear` each tap is itself a bilinear compare (smoother, as GPUs do it).
+struct PcfShadow {
+  const Texture2D* map = nullptr;
+  int n = 3;
+  bool bilinear = false;
+  float operator()(const ShadowCoord& sc) const {
+    if (!sc.inside) return 1.0f;
+    const Sampler s = shadow_sampler(bilinear ? Filter::Linear : Filter::Nearest);
+    const glm::vec2 texel(1.0f / static_cast<float>(map->width()), 1.0f / static_cast<float>(map->height()));
+    const float half = 0.5f * static_cast<float>(n - 1);
+    float sum = 0.0f;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const glm::vec2 off = (glm::vec2(static_cast<float>(i), static_cast<float>(j)) - half) * texel;
+        sum += texture_compare(*map, s, glm::vec3(sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off)));
+      }
+    return sum / static_cast<float>(n * n);
+  }
+};
+
+// Lambert lighting scaled by a visibility policy. Output 0: display colour; output 1: the
+// visibility term itself (for the R32F visibility target, written to EXR by --visibility).
+template <class Visibility>
+struct ShadowedLambertFS {
+  Visibility visibility;
+  glm::vec3 light_position{0.0f, 10.0f, 0.0f};
+  glm::vec3 light_color{1.0f};
+  glm::vec3 albedo{0.8f};
+  glm::vec3 ambient{0.1f};
+
+  FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
+                            const Quad<ShadowReceiverVaryings>& q) const {
+    const ShadowCoord sc = shadow_coord(in, &q);
+    const float vis = std::clamp(visibility(sc), 0.0f, 1.0f);
+    glm::vec3 n = in.world_normal;
+    if (!f.front_facing) n = -n;
+    FragmentOutput o;
+    o.color[0] = glm::vec4(encode_display(lambert(in.world_position, n, light_position, light_color, albedo, ambient, vis)), 1.0f);
+    o.color[1] = glm::vec4(vis, 0.0f, 0.0f, 1.0f);
+    return o;
+  }
+};
+
+}  // namespace penumbra::shaders

@@ -1,0 +1,209 @@
+// The shadow-map technique: pass sequence and the shader bindings for each filter.
+#include "shadows/shadow_map.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "shaders/pcss.h"
+#include "shaders/shadow_cube.h"
+#include "shaders/shadow_map.h"
+
+namespace penumbra::shadows {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+template <class FS>
+void draw_receivers(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam,
+                    const LightView& lv, FS fs) {
+  DrawState st;
+  st.depth.test = true;
+  st.raster.cull = CullMode::Back;
+  for (const auto& obj : s.objects) {
+    shaders::ShadowReceiverVS vs{obj.model, cam.view_projection, obj.normal_matrix, lv.view_projection, lv.view,
+                                 lv.perspective};
+    fs.albedo = obj.albedo;
+    p.draw(fb, st, obj.view(), vs, fs);
+  }
+}
+}  // namespace
+
+void validate(const ShadowMapSettings& s) {
+  auto bad = [](const std::string& m) { throw std::invalid_argument(m); };
+  if (s.resolution < 16 || s.resolution > 8192) bad("shadow map resolution must be in 16..8192, got " + std::to_string(s.resolution));
+  if (s.pcf < 1 || s.pcf > 64) bad("PCF kernel size must be in 1..64, got " + std::to_string(s.pcf));
+  if (s.blocker_grid < 1 || s.blocker_grid > 64) bad("blocker grid must be in 1..64, got " + std::to_string(s.blocker_grid));
+  if (s.filter_grid < 1 || s.filter_grid > 64) bad("filter grid must be in 1..64, got " + std::to_string(s.filter_grid));
+  if (!(s.light_size >= 0.0f) || !std::isfinite(s.light_size)) bad("light size must be finite and >= 0");
+  if (!std::isfinite(s.offset_factor) || !std::isfinite(s.offset_units)) bad("polygon offset must be finite");
+}
+
+scene::Bounds caster_bounds(const PreparedScene& s) {
+  scene::Bounds b;
+  b.min = glm::vec3(std::numeric_limits<float>::max());
+  b.max = glm::vec3(-std::numeric_limits<float>::max());
+  bool any = false;
+  for (const auto& o : s.objects) {
+    if (!o.casts_shadow) continue;
+    for (const auto& v : o.vertices) {
+      const glm::vec3 q = glm::vec3(o.model * glm::vec4(v.position, 1.0f));
+      b.min = glm::min(b.min, q);
+      b.max = glm::max(b.max, q);
+      any = true;
+    }
+  }
+  if (!any) b.min = b.max = glm::vec3(0.0f);
+  return b;
+}
+
+void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg) {
+  validate(cfg);
+  light_ = fit_light_view(s.light, caster_bounds(s));
+  if (depth_fb_.width() != cfg.resolution) {
+    FramebufferDesc d;
+    d.width = d.height = cfg.resolution;
+    d.color = {};
+    d.stencil = false;
+    depth_fb_ = Framebuffer(d);
+  }
+  depth_fb_.clear_depth(1.0f);
+  DrawState st;
+  st.depth.test = true;
+  st.raster.cull = CullMode::None;   // open casters and the light inside a mesh stay correct
+  st.raster.polygon_offset = true;
+  st.raster.offset_factor = cfg.offset_factor;
+  st.raster.offset_units = cfg.offset_units;
+  for (const auto& obj : s.objects) {
+    if (!obj.casts_shadow) continue;
+    p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
+  }
+  map_ = Texture2D::from_depth(depth_fb_);
+}
+
+bool ShadowMapTechnique::needs_cube(const scene::Light& l, const scene::Bounds& casters) {
+  if (l.type != scene::LightType::Point) return false;
+  const float r = 0.5f * glm::length(casters.extent());
+  const float d = glm::length(casters.centre() - l.position);
+  return d <= r * 1.155f;  // half angle asin(r / d) > 60 degrees
+}
+
+void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg) {
+  validate(cfg);
+  const scene::Bounds b = caster_bounds(s);
+  // Near: a small fraction of the scene so close casters still land in front of it; far:
+  // the farthest caster corner.
+  float far = 0.0f;
+  for (int i = 0; i < 8; ++i) {
+    const glm::vec3 c((i & 1) ? b.max.x : b.min.x, (i & 2) ? b.max.y : b.min.y, (i & 4) ? b.max.z : b.min.z);
+    far = std::max(far, glm::length(c - s.light.position));
+  }
+  cube_far_ = std::max(far * 1.01f, 1e-3f);
+  cube_near_ = std::max(cube_far_ * 1e-3f, 1e-5f);
+  const int n = std::min(cfg.resolution, 4096);
+  if (cube_.size() != n) cube_ = TextureCube(TextureFormat::Depth32F, n);
+  FramebufferDesc d;
+  d.width = d.height = n;
+  d.color = {};
+  d.stencil = false;
+  if (depth_fb_.width() != n) depth_fb_ = Framebuffer(d);
+  // GL cube-map face orientation (table 8.19): the view axis and the "up" that make window x
+  // and y follow the face's s and t.
+  static const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  static const glm::vec3 ups[6] = {{0, -1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}, {0, -1, 0}, {0, -1, 0}};
+  const glm::mat4 proj = glm::perspective(glm::radians(90.0f), 1.0f, cube_near_, cube_far_);
+  DrawState st;
+  st.depth.test = true;
+  st.raster.polygon_offset = true;
+  st.raster.offset_factor = cfg.offset_factor;
+  st.raster.offset_units = cfg.offset_units;
+  std::vector<Texture2D> faces;
+  for (int f = 0; f < 6; ++f) {
+    const glm::mat4 view = glm::lookAt(s.light.position, s.light.position + axes[f], ups[f]);
+    depth_fb_.clear_depth(1.0f);
+    for (const auto& obj : s.objects) {
+      if (!obj.casts_shadow) continue;
+      p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{proj * view * obj.model}, shaders::DepthOnlyFS{});
+    }
+    faces.push_back(Texture2D::from_depth(depth_fb_));
+  }
+  cube_ = TextureCube(std::move(faces));
+}
+
+void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,
+                                const FrameOptions& o, PassTimes& t) {
+  auto t0 = Clock::now();
+  used_cube_ = cfg.projection == ShadowProjection::Cube ||
+               (cfg.projection == ShadowProjection::Auto && cfg.filter != ShadowFilter::Pcss && needs_cube(s.light, caster_bounds(s)));
+  if (used_cube_ && cfg.filter == ShadowFilter::Pcss)
+    throw std::invalid_argument("PCSS with a cube shadow map is not supported: use the frustum projection");
+  if (used_cube_ && s.light.type != scene::LightType::Point)
+    throw std::invalid_argument("a cube shadow map needs a point light");
+  if (used_cube_) render_cube_map(p, s, cfg);
+  else render_shadow_map(p, s, cfg);
+  t.ms.emplace_back("shadow_map", ms_since(t0));
+
+  if (used_cube_) {
+    t0 = Clock::now();
+    const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
+    fb.clear_color(0, o.clear_color);
+    if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
+    fb.clear_depth(1.0f);
+    DrawState st;
+    st.depth.test = true;
+    st.raster.cull = CullMode::Back;
+    shaders::CubeShadow cs{&cube_, s.light.position, cube_near_, cube_far_, cfg.filter != ShadowFilter::Hard,
+                           cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
+    for (const auto& obj : s.objects) {
+      shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+      shaders::CubeShadowedLambertFS fs{cs, s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient};
+      p.draw(fb, st, obj.view(), vs, fs);
+    }
+    t.ms.emplace_back("lit", ms_since(t0));
+    return;
+  }
+
+  t0 = Clock::now();
+  const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
+  fb.clear_color(0, o.clear_color);
+  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
+  fb.clear_depth(1.0f);
+  const glm::vec3 lc = s.light.color * s.light.intensity;
+  switch (cfg.filter) {
+    case ShadowFilter::Hard:
+      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient});
+      break;
+    case ShadowFilter::Bilinear:
+      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient});
+      break;
+    case ShadowFilter::Pcf:
+      draw_receivers(p, fb, s, cam, light_,
+                     shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient});
+      break;
+    case ShadowFilter::Pcss: {
+      shaders::PcssShadow pc;
+      pc.map = &map_;
+      pc.perspective = light_.perspective;
+      pc.near = light_.near;
+      pc.far = light_.far;
+      pc.extent = light_.extent;
+      pc.light_size = cfg.light_size;
+      pc.blocker_grid = cfg.blocker_grid;
+      pc.filter_grid = cfg.filter_grid;
+      pc.poisson = cfg.poisson;
+      pc.adaptive = cfg.adaptive;
+      pc.early_out_no_blocker = pc.early_out_umbra = cfg.early_outs;
+      pc.seed = cfg.seed;
+      draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient});
+      break;
+    }
+  }
+  t.ms.emplace_back("lit", ms_since(t0));
+}
+
+}  // namespace penumbra::shadows

@@ -1,0 +1,82 @@
+// Shadow mapping (report 2.2), PCF (2.2.2) and PCSS (3.1) as passes: a depth-only pass from
+// the light into a shadow map, then the lit pass comparing each fragment against it.
+#pragma once
+
+#include <cstdint>
+
+#include "pipeline/draw.h"
+#include "pipeline/texture.h"
+#include "shadows/frame.h"
+#include "shadows/light_space.h"
+
+namespace penumbra::shadows {
+
+enum class ShadowFilter : std::uint8_t {
+  Hard,      // one nearest compare
+  Bilinear,  // one bilinear-weighted compare (sampler2DShadow, GL_LINEAR)
+  Pcf,       // N x N box of compares
+  Pcss,      // percentage-closer soft shadows
+};
+
+// How the light's view is parameterized. Auto: a cube map for a point light that a single
+// frustum cannot cover (inside or close to the casters' bounds), a fitted frustum otherwise.
+enum class ShadowProjection : std::uint8_t { Auto, Frustum, Cube };
+
+struct ShadowMapSettings {
+  ShadowFilter filter = ShadowFilter::Pcf;
+  ShadowProjection projection = ShadowProjection::Auto;
+  int resolution = 2048;          // 256 .. 8192
+  int pcf = 3;                    // N of the N x N PCF kernel
+  bool pcf_bilinear = false;      // each PCF tap a bilinear compare
+  // Bias by polygon offset in the shadow-map pass (glPolygonOffset(factor, units)).
+  float offset_factor = 1.5f;
+  float offset_units = 64.0f;
+  // PCSS.
+  float light_size = 0.4f;        // emitter width (world units) = 2 x light radius
+  int blocker_grid = 6;
+  int filter_grid = 8;
+  bool poisson = false;
+  bool adaptive = false;
+  bool early_outs = true;
+  std::uint32_t seed = 1;
+};
+
+// Throws std::invalid_argument naming the bad setting.
+void validate(const ShadowMapSettings& s);
+
+class ShadowMapTechnique {
+ public:
+  // Renders one frame into fb (see make_frame_buffer): target 0 the lit image, target 1 the
+  // visibility term. Passes: "shadow_map", "lit".
+  void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,
+              const FrameOptions& o, PassTimes& t);
+
+  // Only the shadow-map pass (for tests and the bench).
+  void render_shadow_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
+
+  const Texture2D& shadow_map() const { return map_; }
+  const LightView& light_view() const { return light_; }
+  // Whether the last frame used the cube map, and the cube map itself.
+  bool used_cube() const { return used_cube_; }
+  const TextureCube& cube_map() const { return cube_; }
+  float cube_near() const { return cube_near_; }
+  float cube_far() const { return cube_far_; }
+
+  // Decides Auto: true when the light's frustum would need more than ~120° of view.
+  static bool needs_cube(const scene::Light& l, const scene::Bounds& casters);
+
+ private:
+  void render_cube_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
+
+  Framebuffer depth_fb_;
+  Texture2D map_{TextureFormat::Depth32F, 1, 1};
+  LightView light_;
+  TextureCube cube_{TextureFormat::Depth32F, 1};
+  bool used_cube_ = false;
+  float cube_near_ = 0.05f, cube_far_ = 100.0f;
+};
+
+// World bounds of the objects that cast shadows.
+scene::Bounds caster_bounds(const PreparedScene& s);
+
+}  // namespace penumbra::shadows

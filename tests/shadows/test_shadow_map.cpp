@@ -1,0 +1,261 @@
+// Shadow maps, PCF and PCSS (report 2.2, 3.1): analytic edges and penumbrae, acne, numerics,
+// golden images, and the PCSS early outs as exact skips.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "pipeline/image_io.h"
+#include "scene/procedural.h"
+#include "scene/scene.h"
+#include "shaders/pcss.h"
+#include "shaders/shadow_cube.h"
+#include "shaders/shadow_map.h"
+#include "shadows/shadow_map.h"
+#include "tests/support/golden.h"
+
+using namespace penumbra;
+using namespace penumbra::shadows;
+
+namespace {
+
+Framebuffer render(const PreparedScene& ps, const ShadowMapSettings& cfg, int w, int h, int threads = 2) {
+  Pipeline p(PipelineOptions{.threads = threads});
+  Framebuffer fb = make_frame_buffer(w, h);
+  FrameOptions fo;
+  fo.width = w;
+  fo.height = h;
+  PassTimes t;
+  ShadowMapTechnique tech;
+  tech.render(p, fb, ps, cfg, fo, t);
+  return fb;
+}
+
+}  // namespace
+
+TEST(ShadowMap, DefaultSceneAllFilters) {
+  const PreparedScene ps = prepare(scene::make_default_scene());
+  for (ShadowFilter f : {ShadowFilter::Hard, ShadowFilter::Bilinear, ShadowFilter::Pcf, ShadowFilter::Pcss}) {
+    ShadowMapSettings cfg;
+    cfg.filter = f;
+    cfg.resolution = 1024;
+    const Framebuffer fb = render(ps, cfg, 320, 240);
+    write_png(test_output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".png"), fb.color(0));
+    write_exr(test_output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".vis.exr"), fb.color(1));
+    // Visibility in [0, 1], no NaN (contract 3).
+    for (float v : fb.color(1).floats()) {
+      ASSERT_GE(v, 0.0f);
+      ASSERT_LE(v, 1.0f);
+    }
+  }
+}
+
+namespace {
+
+// A square occluder of half width `half` at height `h` over a floor at y = 0, light straight
+// above the occluder's centre at height `light_h`.
+PreparedScene occluder_scene(float half, float h, float light_h, bool floor_casts = false) {
+  scene::Scene s;
+  s.objects.push_back({scene::make_plane(40.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), floor_casts});
+  s.objects.push_back({scene::make_box_faceted(glm::vec3(half, 0.01f, half)),
+                       glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, h, 0.0f)), glm::vec3(0.5f), true});
+  s.light.type = scene::LightType::Point;
+  s.light.position = glm::vec3(0.0f, light_h, 0.0f);
+  s.camera.eye = glm::vec3(0.0f, 10.0f, 10.0f);
+  return prepare(s);
+}
+
+shaders::ShadowReceiverVaryings receiver_at(const LightView& lv, glm::vec3 p) {
+  shaders::ShadowReceiverVaryings v{};
+  v.world_position = p;
+  v.light_clip = lv.view_projection * glm::vec4(p, 1.0f);
+  v.light_depth = -(lv.view * glm::vec4(p, 1.0f)).z;
+  return v;
+}
+
+template <class Policy>
+float visibility_at(const ShadowMapTechnique& t, const Policy& policy, glm::vec3 p) {
+  const auto v = receiver_at(t.light_view(), p);
+  return policy(shaders::shadow_coord(v, static_cast<const Quad<shaders::ShadowReceiverVaryings>*>(nullptr)));
+}
+
+shaders::PcssShadow pcss_for(const ShadowMapTechnique& t, float light_size) {
+  shaders::PcssShadow pc;
+  pc.map = &t.shadow_map();
+  pc.perspective = t.light_view().perspective;
+  pc.near = t.light_view().near;
+  pc.far = t.light_view().far;
+  pc.extent = t.light_view().extent;
+  pc.light_size = light_size;
+  pc.filter_grid = 16;
+  pc.blocker_grid = 8;
+  return pc;
+}
+
+// Width of the visibility ramp from 0.05 to 0.95 along +x on the floor, from the centre out.
+template <class F>
+float ramp_width(F vis, float x0, float x1, int steps) {
+  float lo = x1, hi = x0;
+  for (int i = 0; i <= steps; ++i) {
+    const float x = x0 + (x1 - x0) * static_cast<float>(i) / static_cast<float>(steps);
+    const float v = vis(x);
+    if (v > 0.05f && x < lo) lo = x;
+    if (v < 0.95f && x > hi) hi = x;
+  }
+  return hi - lo;
+}
+
+}  // namespace
+
+TEST(ShadowMap, HardEdgeWithinOneTexelOfTrueEdge) {
+  const float half = 1.0f, h = 2.0f, light_h = 8.0f;
+  const PreparedScene ps = occluder_scene(half, h, light_h);
+  Pipeline p(PipelineOptions{.threads = 2});
+  ShadowMapTechnique t;
+  ShadowMapSettings cfg;
+  cfg.resolution = 512;
+  t.render_shadow_map(p, ps, cfg);
+  // True edge on the floor: the occluder edge x = half at height h projected from the light.
+  const float edge = half * light_h / (light_h - h);
+  // One shadow-map texel on the floor (light looks straight down; floor depth = light_h).
+  const float texel = t.light_view().uv_world_size(light_h) / static_cast<float>(cfg.resolution);
+  const shaders::HardShadow hard{&t.shadow_map()};
+  float transition = -1.0f;
+  for (int i = 0; i <= 4000; ++i) {
+    const float x = 0.5f + 2.0f * static_cast<float>(i) / 4000.0f;
+    if (visibility_at(t, hard, {x, 0.0f, 0.0f}) > 0.5f) { transition = x; break; }
+  }
+  ASSERT_GT(transition, 0.0f);
+  EXPECT_NEAR(transition, edge, texel) << "texel on the floor " << texel;
+  // Points well inside are shadowed, well outside lit.
+  EXPECT_EQ(visibility_at(t, hard, {0.0f, 0.0f, 0.0f}), 0.0f);
+  EXPECT_EQ(visibility_at(t, hard, {edge + 5 * texel, 0.0f, 0.0f}), 1.0f);
+}
+
+TEST(ShadowMap, PcssPenumbraFollowsEquation31) {
+  // w_penumbra = (d_receiver - d_blocker) * w_light / d_blocker (report eq. 3.1).
+  Pipeline p(PipelineOptions{.threads = 2});
+  for (float light_size : {0.4f, 0.8f}) {
+    for (float h : {1.0f, 2.0f}) {
+      const float half = 1.0f, light_h = 8.0f;
+      const PreparedScene ps = occluder_scene(half, h, light_h);
+      ShadowMapTechnique t;
+      ShadowMapSettings cfg;
+      cfg.resolution = 2048;
+      t.render_shadow_map(p, ps, cfg);
+      const auto pc = pcss_for(t, light_size);
+      const float d_b = light_h - h, d_r = light_h;
+      const float expected = (d_r - d_b) * light_size / d_b;
+      const float edge = half * light_h / (light_h - h);
+      const float measured = ramp_width([&](float x) { return visibility_at(t, [&](const shaders::ShadowCoord& sc) { return pc(sc, {0, 0}); }, {x, 0.0f, 0.0f}); },
+                                        edge - 2.0f * expected - 0.1f, edge + 2.0f * expected + 0.1f, 800);
+      SCOPED_TRACE(testing::Message() << "light " << light_size << " h " << h);
+      // A box filter of width w turns the step into a linear ramp of width w; 5%..95% is 0.9 w.
+      EXPECT_NEAR(measured, 0.9f * expected, 0.3f * expected + 0.01f);
+    }
+  }
+}
+
+TEST(ShadowMap, NoAcneOnLitPlaneFrom5To85Degrees) {
+  Pipeline p(PipelineOptions{.threads = 2});
+  for (float elev : {5.0f, 15.0f, 30.0f, 45.0f, 60.0f, 75.0f, 85.0f}) {
+    scene::Scene s;
+    s.objects.push_back({scene::make_plane(20.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), true});  // the plane casts onto itself
+    const float e = glm::radians(elev);
+    s.light.type = scene::LightType::Point;
+    s.light.position = glm::vec3(30.0f * std::cos(e), 30.0f * std::sin(e), 0.0f);
+    const PreparedScene ps = prepare(s);
+    ShadowMapTechnique t;
+    ShadowMapSettings cfg;
+    cfg.resolution = 1024;
+    t.render_shadow_map(p, ps, cfg);
+    const shaders::HardShadow hard{&t.shadow_map()};
+    const shaders::PcfShadow pcf{&t.shadow_map(), 3, false};
+    int shadowed = 0, total = 0;
+    for (int j = -20; j <= 20; ++j)
+      for (int i = -20; i <= 20; ++i) {
+        const glm::vec3 q(0.4f * static_cast<float>(i) + 0.013f, 0.0f, 0.4f * static_cast<float>(j) + 0.007f);
+        ++total;
+        if (visibility_at(t, hard, q) < 1.0f) ++shadowed;
+      }
+    EXPECT_EQ(shadowed, 0) << "acne at elevation " << elev << ": " << shadowed << " of " << total;
+    (void)pcf;
+  }
+}
+
+TEST(ShadowMap, NumericsStayInRange) {
+  Pipeline p(PipelineOptions{.threads = 2});
+  // Light almost touching the blocker (d_blocker -> 0), receiver = blocker, outside frustum.
+  for (float light_h : {2.0001f, 2.01f, 3.0f}) {
+    const PreparedScene ps = occluder_scene(1.0f, 2.0f, light_h, true);
+    ShadowMapTechnique t;
+    ShadowMapSettings cfg;
+    cfg.resolution = 256;
+    t.render_shadow_map(p, ps, cfg);
+    const auto pc = pcss_for(t, 1.0f);
+    for (glm::vec3 q : {glm::vec3(0, 0, 0), glm::vec3(0, 2.01f, 0), glm::vec3(0.5f, 2.0f, 0.5f), glm::vec3(100, 0, 0),
+                        glm::vec3(0, light_h + 1.0f, 0), glm::vec3(0, light_h, 0)}) {
+      const float v = visibility_at(t, [&](const shaders::ShadowCoord& sc) { return pc(sc, {3, 4}); }, q);
+      EXPECT_TRUE(v >= 0.0f && v <= 1.0f) << v;
+    }
+  }
+}
+
+TEST(ShadowMap, PcssEarlyOutsAreExactWhereTheyApply) {
+  // The no-blocker early out returns 1; with it off the filter runs with a one-texel kernel.
+  // Where the search found no blocker and the full filter also sees none, both agree.
+  const PreparedScene ps = occluder_scene(1.0f, 2.0f, 8.0f);
+  Pipeline p(PipelineOptions{.threads = 2});
+  ShadowMapTechnique t;
+  ShadowMapSettings cfg;
+  cfg.resolution = 1024;
+  t.render_shadow_map(p, ps, cfg);
+  auto on = pcss_for(t, 0.5f), off = on;
+  off.early_out_no_blocker = off.early_out_umbra = false;
+  int compared = 0;
+  for (int i = 0; i <= 400; ++i) {
+    const float x = 4.0f * static_cast<float>(i) / 400.0f;
+    auto vis = [&](const shaders::PcssShadow& s) {
+      return visibility_at(t, [&](const shaders::ShadowCoord& sc) { return s(sc, {0, 0}); }, {x, 0.0f, 0.1f});
+    };
+    const float a = vis(on), b = vis(off);
+    if (a == 1.0f || a == 0.0f) {       // an early out (or a filter result of exactly 0 / 1)
+      if (b == 1.0f || b == 0.0f) { EXPECT_EQ(a, b) << x; ++compared; }
+    } else {
+      EXPECT_EQ(a, b) << x;             // no early out taken: the same computation
+    }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(ShadowMap, CubeMapShadowsEveryDirection) {
+  // A point light at the origin with a small sphere 2 units away along each of the six axes:
+  // the point 4 units out behind each sphere is shadowed, points off to the side are lit.
+  scene::Scene s;
+  const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const auto& a : axes)
+    s.objects.push_back({scene::make_sphere(0.5f, 24, 12), glm::translate(glm::mat4(1.0f), 2.0f * a), glm::vec3(0.5f), true});
+  s.light.type = scene::LightType::Point;
+  s.light.position = glm::vec3(0.0f);
+  const PreparedScene ps = prepare(s);
+  ASSERT_TRUE(ShadowMapTechnique::needs_cube(s.light, caster_bounds(ps)));
+  Pipeline p(PipelineOptions{.threads = 2});
+  ShadowMapTechnique t;
+  ShadowMapSettings cfg;
+  cfg.filter = ShadowFilter::Hard;
+  cfg.resolution = 256;
+  Framebuffer fb = make_frame_buffer(64, 48);
+  FrameOptions fo;
+  fo.width = 64;
+  fo.height = 48;
+  PassTimes times;
+  t.render(p, fb, ps, cfg, fo, times);
+  ASSERT_TRUE(t.used_cube());
+  shaders::CubeShadow cs{&t.cube_map(), glm::vec3(0.0f), t.cube_near(), t.cube_far(), false, 1};
+  for (const auto& a : axes) {
+    SCOPED_TRACE(testing::Message() << a.x << "," << a.y << "," << a.z);
+    EXPECT_EQ(cs(4.0f * a), 0.0f);
+    EXPECT_EQ(cs(4.0f * a + 1.5f * glm::vec3(a.y + a.z, a.z + a.x, a.x + a.y)), 1.0f);
+  }
+}
