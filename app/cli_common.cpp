@@ -2,6 +2,7 @@
 #include "app/cli_common.h"
 
 #include <charconv>
+#include <cmath>
 
 namespace penumbra::app {
 
@@ -29,6 +30,19 @@ CLI::Validator resolution_validator() {
         return {};
       },
       "WxH");
+}
+
+SizeWH parse_size(const std::string& s, const std::string& option) {
+  auto bad = [&] { return CLI::ValidationError(option, "expected WxH with positive numbers W and H, got '" + s + "'"); };
+  const auto x = s.find_first_of("xX");
+  if (x == std::string::npos || x == 0 || x + 1 >= s.size()) throw bad();
+  SizeWH r;
+  const char* b = s.data();
+  auto [p1, e1] = std::from_chars(b, b + x, r.width);
+  auto [p2, e2] = std::from_chars(b + x + 1, b + s.size(), r.height);
+  if (e1 != std::errc() || e2 != std::errc() || p1 != b + x || p2 != b + s.size()) throw bad();
+  if (!(std::isfinite(r.width) && std::isfinite(r.height) && r.width > 0.0f && r.height > 0.0f)) throw bad();
+  return r;
 }
 
 }  // namespace penumbra::app

@@ -17,4 +17,11 @@ Resolution parse_resolution(const std::string& s);
 // A CLI11 validator for --res.
 CLI::Validator resolution_validator();
 
+// Parses "WxH" with positive finite decimal W and H (e.g. 1.5x0.5), for --light-size; throws
+// CLI::ValidationError naming the bad value.
+struct SizeWH {
+  float width = 0.0f, height = 0.0f;
+};
+SizeWH parse_size(const std::string& s, const std::string& option);
+
 }  // namespace penumbra::app

@@ -1,16 +1,22 @@
-// penumbra: the command line. `penumbra render` draws a scene to a PNG.
+// penumbra: the command line. `penumbra render` draws a scene to a PNG; `penumbra info` describes
+// a scene's meshes (triangles, welding, bounds, edges, closedness).
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "app/cli_common.h"
 #include "pipeline/draw.h"
 #include "pipeline/image_io.h"
+#include "scene/load.h"
+#include "scene/prepare.h"
 #include "scene/scene.h"
 #include "shadows/frame.h"
 
@@ -18,15 +24,60 @@ using namespace penumbra;
 
 namespace {
 
+// Options every subcommand that loads a scene shares.
+struct SceneArgs {
+  std::string scene = "bunny";
+  int resolution = 0;
+  std::string light_shape;
+  std::optional<float> light_radius;
+  std::string light_size;
+  std::string floor = "auto";
+};
+
 struct RenderArgs {
+  SceneArgs scene;
   std::string res = "640x480";
   int threads = 0;
   std::string out = "out/render.png";
 };
 
+struct InfoArgs {
+  SceneArgs scene;
+  std::string format = "text";
+};
+
+void add_scene_options(CLI::App* cmd, SceneArgs& a) {
+  cmd->add_option("--resolution", a.resolution,
+                  "Resolution of a procedural scene (sphere, torus, knot: tessellation n; fence: pickets)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--light-shape", a.light_shape, "Area-light shape, overriding the scene's")
+      ->check(CLI::IsMember({"sphere", "rect"}));
+  cmd->add_option("--light-radius", a.light_radius, "Sphere area-light radius (scene units)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--light-size", a.light_size, "Rect area-light size WxH (scene units)");
+  cmd->add_option("--floor", a.floor, "Add a floor under a glTF scene: auto (when the file has no light), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+}
+
+scene::Scene load(const SceneArgs& a) {
+  scene::SceneOptions o;
+  o.resolution = a.resolution;
+  if (!a.light_shape.empty()) o.light.shape = a.light_shape == "rect" ? scene::LightShape::Rect : scene::LightShape::Sphere;
+  if (a.light_radius) o.light.radius = *a.light_radius;
+  if (!a.light_size.empty()) {
+    const app::SizeWH s = app::parse_size(a.light_size, "--light-size");
+    o.light.size = glm::vec2(s.width, s.height);
+  }
+  o.floor = a.floor == "on" ? scene::FloorMode::On : a.floor == "off" ? scene::FloorMode::Off : scene::FloorMode::Auto;
+  scene::Scene s = scene::load_scene(a.scene, o);
+  for (const auto& w : s.warnings) std::fprintf(stderr, "penumbra: warning: %s\n", w.c_str());
+  return s;
+}
+
 int run_render(const RenderArgs& a) {
   const app::Resolution r = app::parse_resolution(a.res);
-  const scene::Scene sc = scene::make_default_scene();
+  const scene::Scene sc = load(a.scene);
   const shadows::PreparedScene ps = shadows::prepare(sc);
   Pipeline pipeline(PipelineOptions{.threads = a.threads});
   Framebuffer fb(r.width, r.height);
@@ -41,6 +92,65 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
+// Shortest decimal that reads back as the same float, as a JSON number (not 17 digits of double).
+double json_float(float f) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, f);
+  double d = 0.0;
+  std::from_chars(buf, res.ptr, d);
+  return d;
+}
+
+std::string vec(glm::vec3 v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%g, %g, %g)", double(v.x), double(v.y), double(v.z));
+  return buf;
+}
+
+int run_info(const InfoArgs& a) {
+  const scene::Scene sc = load(a.scene);
+  if (a.format == "json") {
+    for (const auto& o : sc.objects) {
+      const scene::MeshInfo m = scene::describe(o);
+      nlohmann::ordered_json j;
+      j["name"] = m.name;
+      j["triangles"] = m.triangles;
+      j["vertices"] = m.vertices;
+      j["welded_vertices"] = m.welded_vertices;
+      j["bounds_min"] = {json_float(m.bounds.min.x), json_float(m.bounds.min.y), json_float(m.bounds.min.z)};
+      j["bounds_max"] = {json_float(m.bounds.max.x), json_float(m.bounds.max.y), json_float(m.bounds.max.z)};
+      j["boundary_edges"] = m.edges.boundary_edges;
+      j["nonmanifold_edges"] = m.edges.nonmanifold_edges;
+      j["misoriented_edges"] = m.edges.misoriented_edges;
+      j["degenerate_triangles"] = m.degenerate_triangles;
+      j["closed"] = m.closed();
+      j["casts_shadow"] = m.casts_shadow;
+      std::printf("%s\n", j.dump().c_str());
+    }
+    return 0;
+  }
+  const auto& c = sc.camera;
+  const auto& l = sc.light;
+  std::printf("scene %s: %zu meshes\n", sc.name.c_str(), sc.objects.size());
+  std::printf("  camera: eye %s, target %s, fov %g, near %g, far %g\n", vec(c.eye).c_str(), vec(c.target).c_str(),
+              double(c.fov_y_degrees), double(c.near), double(c.far));
+  const char* type = l.type == scene::LightType::Directional ? "directional" : l.type == scene::LightType::Spot ? "spot" : "point";
+  if (l.shape == scene::LightShape::Sphere)
+    std::printf("  light: %s at %s, sphere radius %g\n", type, vec(l.position).c_str(), double(l.radius));
+  else
+    std::printf("  light: %s at %s, rect %g x %g\n", type, vec(l.position).c_str(), double(l.size.x), double(l.size.y));
+  for (const auto& o : sc.objects) {
+    const scene::MeshInfo m = scene::describe(o);
+    std::printf("mesh %s%s\n", m.name.c_str(), m.casts_shadow ? "" : " (not a caster)");
+    std::printf("  triangles %zu, vertices %zu (welded %zu)\n", m.triangles, m.vertices, m.welded_vertices);
+    std::printf("  bounds %s .. %s\n", vec(m.bounds.min).c_str(), vec(m.bounds.max).c_str());
+    std::printf("  edges %zu: boundary %zu, non-manifold %zu, misoriented %zu; degenerate triangles %zu\n", m.edges.edges,
+                m.edges.boundary_edges, m.edges.nonmanifold_edges, m.edges.misoriented_edges, m.degenerate_triangles);
+    std::printf("  closed: %s\n", m.closed() ? "yes" : "no");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,10 +159,22 @@ int main(int argc, char** argv) {
 
   RenderArgs ra;
   CLI::App* render = app.add_subcommand("render", "Render a scene to a PNG image");
+  render->add_option("--scene", ra.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+      ->capture_default_str();
+  add_scene_options(render, ra.scene);
   render->add_option("--res", ra.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
   render->add_option("--threads", ra.threads, "Worker threads (default: all hardware threads)")
       ->check(CLI::Range(1, 256));
   render->add_option("--out", ra.out, "Output PNG path")->capture_default_str();
+
+  InfoArgs ia;
+  ia.scene.floor = "off";
+  CLI::App* info = app.add_subcommand("info", "Describe a scene's meshes: triangles, welding, bounds, edges, closedness");
+  info->add_option("scene", ia.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")->required();
+  add_scene_options(info, ia.scene);
+  info->add_option("--format", ia.format, "Output format: text, or json (one object per mesh and line)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -61,6 +183,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (*render) return run_render(ra);
+    if (*info) return run_info(ia);
+  } catch (const CLI::ValidationError& e) {
+    std::fprintf(stderr, "penumbra: error: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "penumbra: error: %s\n", e.what());
     return 1;

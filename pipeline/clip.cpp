@@ -13,18 +13,24 @@ namespace {
 
 constexpr int kPlanes = 7;
 
-// Signed distance to plane i; >= 0 is inside.
-inline float plane_distance(const glm::vec4& p, int i, const ClipConfig& c) {
+// Signed distance to plane i; >= 0 is inside. In double: with coordinates of 1e9 a float
+// distance such as g w - x loses ~32 units, which moves the crossing by pixels.
+inline double plane_distance(const glm::vec4& p, int i, const ClipConfig& c) {
+  const double x = p.x, y = p.y, z = p.z, w = p.w;
   switch (i) {
-    case 0: return p.w - kMinW;
-    case 1: return c.guard_x * p.w - p.x;
-    case 2: return c.guard_x * p.w + p.x;
-    case 3: return c.guard_y * p.w - p.y;
-    case 4: return c.guard_y * p.w + p.y;
-    case 5: return p.w - p.z;  // far
-    case 6: return p.w + p.z;  // near
+    case 0: return w - static_cast<double>(kMinW);
+    case 1: return c.guard_x * w - x;
+    case 2: return c.guard_x * w + x;
+    case 3: return c.guard_y * w - y;
+    case 4: return c.guard_y * w + y;
+    case 5: return w - z;  // far
+    case 6: return w + z;  // near
   }
-  return 0.0f;
+  return 0.0;
+}
+
+inline bool finite4(const glm::vec4& q) {
+  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
 }
 
 inline bool plane_active(int i, const ClipConfig& c) { return c.clip_z || i < 5; }
@@ -44,9 +50,12 @@ ClipConfig make_clip_config(const Viewport& vp, bool depth_clamp) {
 }
 
 std::uint32_t outcode(const glm::vec4& p, const ClipConfig& c) {
-  std::uint32_t code = 0;
+  // A non-finite coordinate is outside (bit 0) even where no active plane reads it (z under
+  // depth clamp, w = +inf with x = y = z = 0): no trivial accept may let it reach the divide
+  // (contract 3); the clipper then drops the primitive.
+  std::uint32_t code = finite4(p) ? 0u : 1u;
   for (int i = 0; i < kPlanes; ++i)
-    if (plane_active(i, c) && !(plane_distance(p, i, c) >= 0.0f)) code |= 1u << i;  // NaN is outside
+    if (plane_active(i, c) && !(plane_distance(p, i, c) >= 0.0)) code |= 1u << i;  // NaN is outside
   return code;
 }
 
@@ -64,7 +73,7 @@ void clip_triangle(const std::array<glm::vec4, 3>& p, const ClipConfig& c, Clipp
   if (c0 & c1 & c2) return;  // all outside one plane
   // A vertex with NaN or Inf coordinates cannot be clipped meaningfully: drop the triangle.
   for (const auto& q : p)
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) return;
+    if (!finite4(q)) return;
 
   out.clipped = true;
   std::array<ClipVertex, ClippedPolygon::kMaxVertices> buf[2];
@@ -82,18 +91,23 @@ void clip_triangle(const std::array<glm::vec4, 3>& p, const ClipConfig& c, Clipp
     for (int i = 0; i < n; ++i) {
       const ClipVertex& a = in[i];
       const ClipVertex& b = in[(i + 1) % n];
-      const float da = plane_distance(a.position, plane, c);
-      const float db = plane_distance(b.position, plane, c);
-      const bool ina = da >= 0.0f, inb = db >= 0.0f;
+      const double da = plane_distance(a.position, plane, c);
+      const double db = plane_distance(b.position, plane, c);
+      const bool ina = da >= 0.0, inb = db >= 0.0;
       if (ina) o[m++] = a;
       if (ina != inb) {
         // From the inside vertex toward the outside one: symmetric in the edge's direction.
         const ClipVertex& s = ina ? a : b;
         const ClipVertex& e = ina ? b : a;
-        const float ds = ina ? da : db, de = ina ? db : da;
-        const float t = ds / (ds - de);  // ds >= 0 > de: denominator > 0
-        o[m].position = s.position + t * (e.position - s.position);
-        o[m].weights = s.weights + t * (e.weights - s.weights);
+        const double ds = ina ? da : db, de = ina ? db : da;
+        // (1 - t) s + t e with both weights computed directly, in double: s + t (e - s) in
+        // float misplaces the crossing by pixels at 1e9 NDC, and returns e itself (w = 0)
+        // when t rounds to 1 toward a vertex at infinity (GL 4.6 §13.7.1, eq. 13.4).
+        const double t = ds / (ds - de), u = -de / (ds - de);  // ds >= 0 > de: denominator > 0
+        o[m].position = glm::vec4(u * glm::dvec4(s.position) + t * glm::dvec4(e.position));
+        o[m].weights = glm::vec3(u * glm::dvec3(s.weights) + t * glm::dvec3(e.weights));
+        // Rounding may leave w an ulp below kMinW; raising w keeps every other plane satisfied.
+        o[m].position.w = std::max(o[m].position.w, kMinW);
         ++m;
       }
     }
@@ -109,18 +123,24 @@ bool clip_line(const glm::vec4& a, const glm::vec4& b, const ClipConfig& c, floa
   t0 = 0.0f;
   t1 = 1.0f;
   for (const auto& q : {a, b})
-    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w)) return false;
+    if (!finite4(q)) return false;
   for (int i = 0; i < kPlanes; ++i) {
     if (!plane_active(i, c)) continue;
-    const float da = plane_distance(a, i, c), db = plane_distance(b, i, c);
-    if (da < 0.0f && db < 0.0f) return false;
-    if (da >= 0.0f && db >= 0.0f) continue;
-    const float t = da / (da - db);
-    if (da < 0.0f) t0 = std::max(t0, t);
+    const double da = plane_distance(a, i, c), db = plane_distance(b, i, c);
+    if (da < 0.0 && db < 0.0) return false;
+    if (da >= 0.0 && db >= 0.0) continue;
+    const float t = static_cast<float>(da / (da - db));
+    if (da < 0.0) t0 = std::max(t0, t);
     else t1 = std::min(t1, t);
     if (t0 > t1) return false;
   }
-  return true;
+  // The draw evaluates the kept ends as a + t (b - a) in float (lerp_varyings), which rounds
+  // to w = 0 when t rounds to 1 toward a vertex at infinity: step t inward by ulps until both
+  // ends have w >= kMinW, so the divide stays finite (contract 3).
+  auto w_at = [&](float t) { return t == 0.0f ? a.w : t == 1.0f ? b.w : a.w + t * (b.w - a.w); };
+  for (int k = 0; k < 16 && w_at(t1) < kMinW && t1 > t0; ++k) t1 = std::nextafter(t1, t0);
+  for (int k = 0; k < 16 && w_at(t0) < kMinW && t0 < t1; ++k) t0 = std::nextafter(t0, t1);
+  return w_at(t0) >= kMinW && w_at(t1) >= kMinW;
 }
 
 }  // namespace penumbra

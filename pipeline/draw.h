@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <span>
@@ -35,6 +36,7 @@
 #include "pipeline/geometry.h"
 #include "pipeline/raster.h"
 #include "pipeline/record.h"
+#include "pipeline/scratch.h"
 #include "pipeline/state.h"
 #include "pipeline/thread_pool.h"
 #include "pipeline/topology.h"
@@ -201,10 +203,16 @@ struct RasterPoint {
 
 template <Varyings V>
 struct FrontEndOutput {
-  std::vector<RasterTriangle<V>> triangles;
-  std::vector<RasterLine<V>> lines;
-  std::vector<RasterPoint<V>> points;
+  ScratchVector<RasterTriangle<V>> triangles;
+  ScratchVector<RasterLine<V>> lines;
+  ScratchVector<RasterPoint<V>> points;
   DrawStats stats;
+};
+
+// A bin entry: primitive `index` of front-end chunk `chunk`. Bins list entries in
+// submission order (chunk-major, then index).
+struct BinEntry {
+  std::uint32_t chunk, index;
 };
 
 }  // namespace detail
@@ -251,7 +259,12 @@ class Pipeline {
   PipelineOptions options_;
   std::unique_ptr<ThreadPool> pool_;
   DrawRecord* record_ = nullptr;
-  std::vector<std::vector<std::uint32_t>> bins_;   // reused across draws
+  // Reused across draws (see scratch.h): bins, vertex-stage slots, shaded vertices and three
+  // stores (triangles, lines, points) per front-end chunk.
+  std::vector<std::vector<detail::BinEntry>> bins_;
+  std::vector<std::uint32_t> slot_, ids_;
+  ScratchStore shaded_store_;
+  std::vector<ScratchStore> chunk_stores_;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -330,8 +343,13 @@ void emit_line(const DrawContext& ctx, const V& a, const V& b, int provoking, st
   l.v[1] = t1 < 1.0f ? lerp_varyings(a, b, t1) : b;
   if (t0 > 0.0f || t1 < 1.0f) ++out.stats.primitives_clipped;
   const V& prov = provoking == 0 ? a : b;
+  // gl_Position is not a flat varying: a struct declared all-Flat (or a flat_mask covering
+  // position) must not collapse the segment onto the provoking vertex (GL 4.6 §13.5).
+  const glm::vec4 p0 = l.v[0].position, p1 = l.v[1].position;
   apply_flat(l.v[0], prov);
   apply_flat(l.v[1], prov);
+  l.v[0].position = p0;
+  l.v[1].position = p1;
   if (rec) rec->post_clip.push_back({PrimitiveKind::Line, prim_id, {record_vertex(l.v[0]), record_vertex(l.v[1])}});
   if (!setup_line(to_window(l.v[0].position, ctx.vp), to_window(l.v[1].position, ctx.vp), ctx.rect, l.s)) {
     ++out.stats.triangles_degenerate;
@@ -344,7 +362,13 @@ void emit_line(const DrawContext& ctx, const V& a, const V& b, int provoking, st
 
 template <Varyings V>
 void emit_point(const DrawContext& ctx, const V& a, std::uint32_t prim_id, FrontEndOutput<V>& out, DrawRecord* rec) {
-  if (!point_inside(a.position, ctx.clip)) { ++out.stats.primitives_rejected; return; }
+  // GL 4.6 §13.7: a point outside the clip volume is discarded, even a wide one whose square
+  // would reach into the viewport; the guard band of point_inside is for triangles and lines.
+  const glm::vec4& q = a.position;
+  if (!point_inside(q, ctx.clip) || !(std::abs(q.x) <= q.w && std::abs(q.y) <= q.w)) {
+    ++out.stats.primitives_rejected;
+    return;
+  }
   RasterPoint<V> p;
   p.w = to_window(a.position, ctx.vp);
   p.v = a;
@@ -382,8 +406,19 @@ struct FragmentStage {
   // One covered fragment. `quad` is null unless the shader takes derivatives.
   void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
                 const Quad<V>* quad, const glm::vec3& bary) {
+    if (watched && x == watch.x && y == watch.y) [[unlikely]]
+      fragment_impl<true>(x, y, z, inv_w, front, prim, in, quad, bary);
+    else
+      fragment_impl<false>(x, y, z, inv_w, front, prim, in, quad, bary);
+  }
+
+  // kWatch: this is the recorded pixel; a template parameter so the common path carries no
+  // recording code at all.
+  template <bool kWatch>
+  void fragment_impl(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
+                     const Quad<V>* quad, const glm::vec3& bary) {
     ++stats->fragments;
-    const bool watching = watched && x == watch.x && y == watch.y;
+    constexpr bool watching = kWatch;
     RecordedFragment rf;
     if (watching) { rf.pixel = {x, y}; rf.primitive_id = prim; rf.barycentric = bary; rf.front_facing = front; }
     auto finish = [&] { if (watching) watched->push_back(rf); };
@@ -477,7 +512,9 @@ void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, Fragm
       for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
       if (!mask) continue;
       ++stage.stats->quads;
-      float lin[4][3], persp[4][3];
+      // Zeroed: only covered (or, for derivatives, all) lanes are computed and read, but GCC
+      // cannot follow the mask and warns (-Wuninitialized) for all-flat varyings.
+      float lin[4][3] = {}, persp[4][3] = {};
       for (int l = 0; l < 4; ++l) {
         if (!(mask >> l & 1) && !FragmentStage<V, FS>::kWantsQuad) continue;
         linear_barycentrics(s, e[l], lin[l]);
@@ -608,29 +645,41 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
 
   // --- Vertex stage: once per distinct vertex id, ascending, in parallel chunks.
   constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-  std::vector<std::uint32_t> slot(nverts, kNone);
-  std::vector<std::uint32_t> ids;
+  std::vector<std::uint32_t>& slot = slot_;
+  std::vector<std::uint32_t>& ids = ids_;
+  slot.assign(nverts, kNone);
+  ids.clear();
   for (const auto& p : prims)
     for (int k = 0; k < p.count; ++k) slot[p.v[k]] = 0;
   for (std::uint32_t i = 0; i < nverts; ++i)
     if (slot[i] != kNone) { slot[i] = static_cast<std::uint32_t>(ids.size()); ids.push_back(i); }
-  std::vector<VOut> shaded(ids.size());
+  ScratchVector<VOut> shaded(shaded_store_);
+  shaded.resize_uninitialized(ids.size());
   {
     constexpr std::size_t kChunk = 1024;
-    const std::size_t chunks = (ids.size() + kChunk - 1) / kChunk;
-    pool_->parallel_for(chunks, [&](std::size_t c, int) {
+    const std::size_t nvchunks = (ids.size() + kChunk - 1) / kChunk;
+    pool_->parallel_for(nvchunks, [&](std::size_t c, int) {
       const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
-      for (std::size_t j = c * kChunk; j < end; ++j) shaded[j] = vs(mesh.vertices[ids[j]]);
+      for (std::size_t j = c * kChunk; j < end; ++j) {
+        const VOut o = vs(mesh.vertices[ids[j]]);
+        std::memcpy(static_cast<void*>(&shaded[j]), &o, sizeof(VOut));
+      }
     });
   }
   stats.vertices_shaded = ids.size();
   if (rec)
     for (std::size_t j = 0; j < ids.size(); ++j) rec->post_vertex.push_back(record_vertex(shaded[j], ids[j]));
 
-  // --- Geometry stage, clipping and setup, in chunks concatenated in submission order.
+  // --- Geometry stage, clipping and setup, in chunks whose outputs keep submission order.
   const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : 512;
   const std::size_t nchunks = (prims.size() + kPrimChunk - 1) / kPrimChunk;
+  if (chunk_stores_.size() < 3 * nchunks) chunk_stores_.resize(3 * nchunks);
   std::vector<detail::FrontEndOutput<Prim>> chunks(nchunks);
+  for (std::size_t c = 0; c < nchunks; ++c) {
+    chunks[c].triangles = ScratchVector<detail::RasterTriangle<Prim>>(chunk_stores_[3 * c]);
+    chunks[c].lines = ScratchVector<detail::RasterLine<Prim>>(chunk_stores_[3 * c + 1]);
+    chunks[c].points = ScratchVector<detail::RasterPoint<Prim>>(chunk_stores_[3 * c + 2]);
+  }
   pool_->parallel_for(nchunks, [&](std::size_t c, int) {
     auto& out = chunks[c];
     const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
@@ -685,14 +734,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
       }
     }
   });
-  detail::FrontEndOutput<Prim> fe;
-  for (auto& c : chunks) {
-    stats += c.stats;
-    fe.triangles.insert(fe.triangles.end(), c.triangles.begin(), c.triangles.end());
-    fe.lines.insert(fe.lines.end(), c.lines.begin(), c.lines.end());
-    fe.points.insert(fe.points.end(), c.points.begin(), c.points.end());
-  }
-  chunks.clear();
+  for (const auto& c : chunks) stats += c.stats;
 
   // --- Nothing to write: skip all fragment work (GL-invisible).
   using Stage = detail::FragmentStage<Prim, FS>;
@@ -715,20 +757,23 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   const std::size_t ntiles = static_cast<std::size_t>(tw) * th;
   if (bins_.size() < ntiles) bins_.resize(ntiles);
   for (std::size_t i = 0; i < ntiles; ++i) bins_[i].clear();
-  auto bin = [&](std::uint32_t id, int x0, int y0, int x1, int y1) {
+  auto bin = [&](std::uint32_t chunk, std::uint32_t id, int x0, int y0, int x1, int y1) {
     for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
       for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx)
-        bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back(id);
+        bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back({chunk, id});
   };
   PrimitiveKind kind;
   if constexpr (kHasGS) kind = kind_of(GS::output);
   else kind = kind_of(mesh.topology);
-  if (kind == PrimitiveKind::Triangle)
-    for (std::uint32_t i = 0; i < fe.triangles.size(); ++i) { const auto& s = fe.triangles[i].s; bin(i, s.x0, s.y0, s.x1, s.y1); }
-  else if (kind == PrimitiveKind::Line)
-    for (std::uint32_t i = 0; i < fe.lines.size(); ++i) { const auto& s = fe.lines[i].s; bin(i, s.x0, s.y0, s.x1, s.y1); }
-  else
-    for (std::uint32_t i = 0; i < fe.points.size(); ++i) { const auto& p = fe.points[i]; bin(i, p.x0, p.y0, p.x1, p.y1); }
+  for (std::uint32_t c = 0; c < nchunks; ++c) {
+    const auto& ch = chunks[c];
+    if (kind == PrimitiveKind::Triangle)
+      for (std::uint32_t i = 0; i < ch.triangles.size(); ++i) { const auto& s = ch.triangles[i].s; bin(c, i, s.x0, s.y0, s.x1, s.y1); }
+    else if (kind == PrimitiveKind::Line)
+      for (std::uint32_t i = 0; i < ch.lines.size(); ++i) { const auto& s = ch.lines[i].s; bin(c, i, s.x0, s.y0, s.x1, s.y1); }
+    else
+      for (std::uint32_t i = 0; i < ch.points.size(); ++i) { const auto& p = ch.points[i]; bin(c, i, p.x0, p.y0, p.x1, p.y1); }
+  }
 
   std::vector<std::uint32_t> work;
   for (std::uint32_t i = 0; i < ntiles; ++i)
@@ -753,10 +798,11 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.targets = Stage::kOutputs;
     stage.stats = &wstats[static_cast<std::size_t>(worker)];
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
-    for (std::uint32_t id : bins_[ti]) {
-      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(fe.triangles[id], tile, stage);
-      else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(fe.lines[id], tile, stage);
-      else detail::raster_point_in_tile(fe.points[id], tile, st.raster.point_size, stage);
+    for (const detail::BinEntry& e : bins_[ti]) {
+      const auto& ch = chunks[e.chunk];
+      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage);
+      else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(ch.lines[e.index], tile, stage);
+      else detail::raster_point_in_tile(ch.points[e.index], tile, st.raster.point_size, stage);
     }
   });
   for (const auto& w : wstats) stats += w;

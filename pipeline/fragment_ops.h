@@ -158,3 +158,37 @@ inline bool finalize_depth(float& z, const DrawState& st) {
 }
 
 }  // namespace penumbra
+
+namespace penumbra {
+
+// The per-fragment operations on one fragment, standalone (for unit tests and teaching), in
+// GL order: pixel ownership (inside the framebuffer), scissor, depth finalization, stencil
+// and depth tests with their updates, then blending and masked writes of `colors` (output i
+// to colour target i). Returns what happened; a fragment outside the framebuffer or the
+// scissor, or with NaN depth, is reported as `dropped`.
+struct FragmentResult {
+  TestOutcome outcome = TestOutcome::Pass;
+  bool dropped = false;      // removed before the tests (ownership, scissor, NaN depth)
+  bool written = false;      // passed every test; colours were written (under their masks)
+  float depth = 0.0f;        // the depth the tests saw
+};
+
+inline FragmentResult process_fragment(Framebuffer& fb, const DrawState& st, int x, int y, float depth,
+                                       bool front_facing, const glm::vec4* colors, int color_count) {
+  FragmentResult r;
+  if (x < 0 || y < 0 || x >= fb.width() || y >= fb.height()) { r.dropped = true; return r; }
+  if (st.raster.scissor_test) {
+    const Rect& s = st.raster.scissor;
+    if (x < s.x || y < s.y || x >= s.x + s.width || y >= s.y + s.height) { r.dropped = true; return r; }
+  }
+  if (!finalize_depth(depth, st)) { r.dropped = true; return r; }
+  r.depth = depth;
+  r.outcome = depth_stencil_test(fb, st, x, y, depth, front_facing);
+  if (r.outcome != TestOutcome::Pass) return r;
+  for (int t = 0; t < color_count && t < kMaxColorTargets; ++t)
+    if (fb.has_color(t)) write_color(fb, st, t, x, y, colors[t]);
+  r.written = true;
+  return r;
+}
+
+}  // namespace penumbra

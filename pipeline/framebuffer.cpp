@@ -26,19 +26,6 @@ Rect intersect(const Rect& a, const Rect& b) {
 
 namespace {
 
-// Float -> unorm8 (GL 4.6 eq. 2.3: round(clamp(f) * 255)). NaN maps to 0.
-inline std::uint8_t to_unorm8(float f) {
-  const float c = f > 0.0f ? (f < 1.0f ? f : 1.0f) : 0.0f;
-  return static_cast<std::uint8_t>(std::floor(c * 255.0f + 0.5f));
-}
-
-// Contract 3: NaN becomes 0, +-Inf becomes +-FLT_MAX.
-inline float sanitize(float f, bool& changed) {
-  if (std::isnan(f)) { changed = true; return 0.0f; }
-  if (std::isinf(f)) { changed = true; return f > 0 ? 3.402823466e38f : -3.402823466e38f; }
-  return f;
-}
-
 void check_size(int width, int height) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw std::invalid_argument("framebuffer size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -58,51 +45,6 @@ ColorTarget::ColorTarget(ColorFormat format, int width, int height)
   }
 }
 
-glm::vec4 ColorTarget::load(int x, int y) const {
-  const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-  switch (format_) {
-    case ColorFormat::RGBA8: {
-      const std::uint8_t* p = &unorm_[i * 4];
-      return glm::vec4(p[0], p[1], p[2], p[3]) * (1.0f / 255.0f);
-    }
-    case ColorFormat::RGBA32F: {
-      const float* p = &float_[i * 4];
-      return glm::vec4(p[0], p[1], p[2], p[3]);
-    }
-    case ColorFormat::R32F: return glm::vec4(float_[i], 0.0f, 0.0f, 1.0f);
-  }
-  return glm::vec4(0.0f);
-}
-
-bool ColorTarget::store(int x, int y, glm::vec4 c, ColorMask mask) {
-  const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
-  bool changed = false;
-  switch (format_) {
-    case ColorFormat::RGBA8: {
-      std::uint8_t* p = &unorm_[i * 4];
-      for (int k = 0; k < 4; ++k) {
-        if (std::isnan(c[k])) changed = true;
-        if (mask.channel(k)) p[k] = to_unorm8(c[k]);
-      }
-      break;
-    }
-    case ColorFormat::RGBA32F: {
-      float* p = &float_[i * 4];
-      for (int k = 0; k < 4; ++k) {
-        const float v = sanitize(c[k], changed);
-        if (mask.channel(k)) p[k] = v;
-      }
-      break;
-    }
-    case ColorFormat::R32F: {
-      const float v = sanitize(c[0], changed);
-      if (mask.channel(0)) float_[i] = v;
-      break;
-    }
-  }
-  return changed;
-}
-
 void ColorTarget::clear(glm::vec4 c, const Rect& rect, ColorMask mask) {
   const Rect r = intersect(rect, Rect{0, 0, width_, height_});
   for (int y = r.y; y < r.y + r.height; ++y)
@@ -118,14 +60,8 @@ Framebuffer::Framebuffer(const FramebufferDesc& desc) : width_(desc.width), heig
   if (desc.stencil) stencil_.assign(n, 0);
 }
 
-ColorTarget& Framebuffer::color(int i) {
-  if (!has_color(i)) throw std::out_of_range("framebuffer has no colour target " + std::to_string(i));
-  return *color_[i];
-}
-
-const ColorTarget& Framebuffer::color(int i) const {
-  if (!has_color(i)) throw std::out_of_range("framebuffer has no colour target " + std::to_string(i));
-  return *color_[i];
+void Framebuffer::throw_no_color(int i) {
+  throw std::out_of_range("framebuffer has no colour target " + std::to_string(i));
 }
 
 Rect Framebuffer::clear_rect(const DrawState* state) const {
@@ -134,8 +70,11 @@ Rect Framebuffer::clear_rect(const DrawState* state) const {
 }
 
 void Framebuffer::clear_color(int target, glm::vec4 c, const DrawState* state) {
+  // Validate the target before reading its mask: color_mask[target] is out of bounds for a
+  // bad index (glClearBufferfv with a bad draw buffer is an error, GL 4.6 §17.4.3.1).
+  ColorTarget& t = color(target);
   const ColorMask mask = state ? state->color_mask[target] : ColorMask{};
-  color(target).clear(c, clear_rect(state), mask);
+  t.clear(c, clear_rect(state), mask);
 }
 
 void Framebuffer::clear_depth(float d, const DrawState* state) {

@@ -28,10 +28,10 @@ class ColorTarget {
   int width() const { return width_; }
   int height() const { return height_; }
 
-  glm::vec4 load(int x, int y) const;
-  // Stores c after the format's conversion; returns false when c had to be sanitized
+  inline glm::vec4 load(int x, int y) const;
+  // Stores c after the format's conversion; returns true when c had to be sanitized
   // (NaN or Inf replaced), so the caller can count it.
-  bool store(int x, int y, glm::vec4 c, ColorMask mask = {});
+  inline bool store(int x, int y, glm::vec4 c, ColorMask mask = {});
   void clear(glm::vec4 c, const Rect& rect, ColorMask mask = {});
 
   const std::vector<std::uint8_t>& rgba8() const { return unorm_; }
@@ -63,8 +63,14 @@ class Framebuffer {
   Rect bounds() const { return Rect{0, 0, width_, height_}; }
 
   bool has_color(int i) const { return i >= 0 && i < kMaxColorTargets && color_[i].has_value(); }
-  ColorTarget& color(int i);
-  const ColorTarget& color(int i) const;
+  ColorTarget& color(int i) {
+    if (!has_color(i)) throw_no_color(i);
+    return *color_[i];
+  }
+  const ColorTarget& color(int i) const {
+    if (!has_color(i)) throw_no_color(i);
+    return *color_[i];
+  }
   bool has_depth() const { return !depth_.empty(); }
   bool has_stencil() const { return !stencil_.empty(); }
 
@@ -87,6 +93,7 @@ class Framebuffer {
 
  private:
   Rect clear_rect(const DrawState* state) const;
+  [[noreturn]] static void throw_no_color(int i);
 
   int width_ = 0, height_ = 0;
   std::array<std::optional<ColorTarget>, kMaxColorTargets> color_;
@@ -96,5 +103,72 @@ class Framebuffer {
 
 // Intersection of two rectangles (empty when they do not overlap).
 Rect intersect(const Rect& a, const Rect& b);
+
+// ---------------------------------------------------------------------------------------
+// Inline conversions: they run once per written fragment.
+
+// Float -> unorm8 (GL 4.6 eq. 2.3: round(clamp(f) * 255)); NaN maps to 0. The argument of
+// the cast is >= 0.5, so truncation equals floor.
+inline std::uint8_t to_unorm8(float f) {
+  const float c = f > 0.0f ? (f < 1.0f ? f : 1.0f) : 0.0f;
+  return static_cast<std::uint8_t>(c * 255.0f + 0.5f);
+}
+
+// Contract 3: NaN becomes 0, +-Inf becomes +-FLT_MAX.
+inline float sanitize_float(float f, bool& changed) {
+  if (f != f) { changed = true; return 0.0f; }
+  if (f > 3.402823466e38f) { changed = true; return 3.402823466e38f; }
+  if (f < -3.402823466e38f) { changed = true; return -3.402823466e38f; }
+  return f;
+}
+
+inline glm::vec4 ColorTarget::load(int x, int y) const {
+  const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+  switch (format_) {
+    case ColorFormat::RGBA8: {
+      const std::uint8_t* p = &unorm_[i * 4];
+      return glm::vec4(p[0], p[1], p[2], p[3]) * (1.0f / 255.0f);
+    }
+    case ColorFormat::RGBA32F: {
+      const float* p = &float_[i * 4];
+      return glm::vec4(p[0], p[1], p[2], p[3]);
+    }
+    case ColorFormat::R32F: return glm::vec4(float_[i], 0.0f, 0.0f, 1.0f);
+  }
+  return glm::vec4(0.0f);
+}
+
+inline bool ColorTarget::store(int x, int y, glm::vec4 c, ColorMask mask) {
+  const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
+  bool changed = false;
+  switch (format_) {
+    case ColorFormat::RGBA8: {
+      std::uint8_t* p = &unorm_[i * 4];
+      if (mask.bits == 0xF) {
+        for (int k = 0; k < 4; ++k) { changed |= c[k] != c[k]; p[k] = to_unorm8(c[k]); }
+      } else {
+        for (int k = 0; k < 4; ++k) {
+          changed |= c[k] != c[k];
+          if (mask.channel(k)) p[k] = to_unorm8(c[k]);
+        }
+      }
+      break;
+    }
+    case ColorFormat::RGBA32F: {
+      float* p = &float_[i * 4];
+      for (int k = 0; k < 4; ++k) {
+        const float v = sanitize_float(c[k], changed);
+        if (mask.channel(k)) p[k] = v;
+      }
+      break;
+    }
+    case ColorFormat::R32F: {
+      const float v = sanitize_float(c[0], changed);
+      if (mask.channel(0)) float_[i] = v;
+      break;
+    }
+  }
+  return changed;
+}
 
 }  // namespace penumbra

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <cmath>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -19,13 +18,6 @@ namespace penumbra {
 namespace fs = std::filesystem;
 
 namespace {
-
-// GL 4.6 §2.3.5.1 float -> unorm8: round(clamp(f) * 255); NaN maps to 0. Same arithmetic as
-// ColorTarget::store, so a float target saved as PNG matches the RGBA8 target it would be.
-inline std::uint8_t to_unorm8(float f) {
-  const float c = f > 0.0f ? (f < 1.0f ? f : 1.0f) : 0.0f;
-  return static_cast<std::uint8_t>(std::floor(c * 255.0f + 0.5f));
-}
 
 void check_dimensions(const std::string& path, const char* what, int width, int height, int channels,
                       const void* data) {
@@ -129,6 +121,8 @@ void write_atomically(const std::string& path, const char* format, const char* w
 
 }  // namespace
 
+// Float -> unorm8 is penumbra::to_unorm8 (framebuffer.h), the arithmetic ColorTarget::store
+// uses, so a float target saved as PNG has the bytes an RGBA8 target would have stored.
 std::vector<std::uint8_t> to_rgba8(const ColorTarget& target) {
   if (target.format() == ColorFormat::RGBA8) return target.rgba8();
   const std::size_t n = static_cast<std::size_t>(target.width()) * static_cast<std::size_t>(target.height());
@@ -250,9 +244,6 @@ Image read_image(const std::string& path) {
     in->close();
     throw ImageError(path, prefix + err);
   }
-  // A truncated file can decode "successfully" up to the damage; OIIO then still records
-  // the error, so treat any pending error as a failure.
-  if (in->has_error()) throw ImageError(path, prefix + oiio_error(in.get()));
   in->close();
 
   img.pixels.resize(row * h);

@@ -2,6 +2,8 @@
 // cube maps, texelFetch and textureSize. Textures themselves live in pipeline/texture.h.
 #pragma once
 
+#include <cstdint>
+
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
@@ -24,8 +26,9 @@ enum class Wrap : std::uint8_t { Repeat, MirroredRepeat, ClampToEdge, ClampToBor
 // One level means no mipmaps, so there is nothing for the minification filter to do that
 // the magnification filter does not: the lookups below take no derivatives, so they cannot
 // compute the level of detail λ (GL 4.6 §8.14.1) and behave as GLSL textureLod(..., 0.0).
-// With λ = 0 GL selects the magnification filter (λ <= c, GL 4.6 §8.14, §8.15), so mag_filter is the
-// filter that applies; min_filter is kept for parity with GL and should be set equal to it.
+// With λ = 0 GL selects the magnification filter (λ <= c, GL 4.6 §8.14, §8.15), so
+// mag_filter is the filter that applies; min_filter is kept for parity with GL and should be
+// set equal to it (min = mag: with one level they would mean the same thing).
 //
 // compare mirrors GL_TEXTURE_COMPARE_MODE. As in GLSL, the lookup function (texture or
 // texture_compare) picks the behaviour, and GL leaves a mismatch with the compare mode
@@ -49,10 +52,11 @@ struct Sampler {
 //      below never overflow. Beyond 2^24 a float has no fractional bits left anyway.
 //   Nearest (GL 4.6 §8.14.2):  i = floor(u), then wrapped.
 //   Linear  (GL 4.6 §8.14.2):  u' = u - 0.5,  i0 = floor(u'),  i1 = i0 + 1 (both wrapped),
-//      frac = floor((u' - i0) * 256) / 256.
+//      frac = floor((u' - i0) * 256) / 256, at most 255/256 (u' - i0 can round up to 1 in
+//      float when u' is a tiny negative number; exact arithmetic gives 255/256 there).
 //
 // The quantization of frac to kSubTexelBits = 8 bits is what GPUs do (the D3D11 functional
-// spec requires at least 8 bits of sub-texel precision; NVIDIA and AMD use exactly 8). It
+// spec requires at least 8 bits of sub-texel precision, and desktop GPUs use 8). It
 // truncates: a coordinate between two quantization steps gets the lower step's weight. The
 // bilinear result is GL's (GL 4.6 §8.14.2), summed in this order:
 //   (1-a)(1-b)·T(i0,j0) + a(1-b)·T(i1,j0) + (1-a)b·T(i0,j1) + ab·T(i1,j1)

@@ -31,17 +31,14 @@ namespace {
 // the values the target loads.
 constexpr float kInv255 = 1.0f / 255.0f;
 
-// Float -> unorm8 -> float (GL 4.6 eq. 2.3, round(clamp(f) * 255)); NaN maps to 0.
-inline float quantize_unorm8(float f) {
-  const float c = f > 0.0f ? (f < 1.0f ? f : 1.0f) : 0.0f;
-  return std::floor(c * 255.0f + 0.5f) * kInv255;
-}
+// Float -> unorm8 -> float with the framebuffer's conversion (to_unorm8, GL 4.6 §2.3.5.1),
+// so an RGBA8 texture holds exactly what an RGBA8 render target would.
+inline float quantize_unorm8(float f) { return static_cast<float>(to_unorm8(f)) * kInv255; }
 
-// Contract 3, same rule as the framebuffer: NaN becomes 0, +-Inf becomes +-FLT_MAX.
+// Contract 3, the framebuffer's rule (sanitize_float): NaN becomes 0, +-Inf becomes +-FLT_MAX.
 inline float sanitize(float f) {
-  if (std::isnan(f)) return 0.0f;
-  if (std::isinf(f)) return f > 0.0f ? FLT_MAX : -FLT_MAX;
-  return f;
+  bool changed = false;
+  return sanitize_float(f, changed);
 }
 
 void check_size(int width, int height) {

@@ -2,6 +2,7 @@
 #include "scene/procedural.h"
 
 #include <cmath>
+#include <numeric>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -125,6 +126,71 @@ Mesh make_torus(float R, float r, int major_segments, int minor_segments) {
       const std::uint32_t a = i * N + j, b = i * N + (j + 1) % N, c = ((i + 1) % M) * N + j, d = ((i + 1) % M) * N + (j + 1) % N;
       m.indices.insert(m.indices.end(), {a, c, d, a, d, b});
     }
+  return m;
+}
+
+Mesh make_torus_knot(float radius, float tube, int p, int q, int tubular_segments, int radial_segments) {
+  check(tubular_segments >= 3 && radial_segments >= 3 && tubular_segments <= 1 << 16 && radial_segments <= 8192,
+        "torus knot: needs at least 3x3 segments, got " + std::to_string(tubular_segments) + "x" +
+            std::to_string(radial_segments));
+  check(p >= 1 && q >= 1 && std::gcd(p, q) == 1, "torus knot: p and q must be coprime and positive");
+  Mesh m;
+  m.name = "torus_knot";
+  const double pi = std::numbers::pi;
+  const double P = p, Q = q, Rd = radius;
+  auto curve = [&](double u) {
+    const double cs = std::cos(Q / P * u);
+    return glm::dvec3(Rd * (2.0 + cs) * 0.5 * std::cos(u), Rd * (2.0 + cs) * 0.5 * std::sin(u),
+                      Rd * std::sin(Q / P * u) * 0.5);
+  };
+  for (int i = 0; i < tubular_segments; ++i) {
+    const double u = 2.0 * pi * P * static_cast<double>(i) / static_cast<double>(tubular_segments);
+    // A frame from the curve alone (tangent, and the position vector as a reference "normal"), so
+    // ring i = tubular_segments would equal ring 0 and the seam closes without a twist.
+    const glm::dvec3 c = curve(u);
+    const glm::dvec3 t = glm::normalize(curve(u + 1e-4) - curve(u - 1e-4));
+    const glm::dvec3 b = glm::normalize(glm::cross(t, c));
+    const glm::dvec3 n = glm::cross(b, t);
+    for (int j = 0; j < radial_segments; ++j) {
+      const double v = 2.0 * pi * static_cast<double>(j) / static_cast<double>(radial_segments);
+      const glm::dvec3 dir = n * std::cos(v) + b * std::sin(v);
+      m.positions.emplace_back(c + dir * static_cast<double>(tube));
+      m.normals.emplace_back(dir);
+    }
+  }
+  const auto M = static_cast<std::uint32_t>(tubular_segments), N = static_cast<std::uint32_t>(radial_segments);
+  for (std::uint32_t i = 0; i < M; ++i)
+    for (std::uint32_t j = 0; j < N; ++j) {
+      const std::uint32_t a = i * N + j, b = i * N + (j + 1) % N, c = ((i + 1) % M) * N + j, d = ((i + 1) % M) * N + (j + 1) % N;
+      m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
+    }
+  return m;
+}
+
+Mesh make_fence(int pickets, int rails, float width, float height, float bar) {
+  check(pickets >= 1 && rails >= 0 && pickets <= 100000 && rails <= 100000,
+        "fence: needs 1..100000 pickets and 0..100000 rails, got " + std::to_string(pickets) + " and " +
+            std::to_string(rails));
+  check(width > 0.0f && height > 0.0f && bar > 0.0f, "fence: width, height and bar must be positive");
+  Mesh m;
+  m.name = "fence";
+  auto add_box = [&m](glm::vec3 centre, glm::vec3 half) {
+    const Mesh b = make_box(half);
+    const auto base = static_cast<std::uint32_t>(m.positions.size());
+    for (std::size_t i = 0; i < b.positions.size(); ++i) {
+      m.positions.push_back(centre + b.positions[i]);
+      m.normals.push_back(b.normals[i]);
+    }
+    for (std::uint32_t i : b.indices) m.indices.push_back(base + i);
+  };
+  for (int i = 0; i < pickets; ++i) {
+    const float x = pickets == 1 ? 0.0f : (static_cast<float>(i) / static_cast<float>(pickets - 1) - 0.5f) * width;
+    add_box({x, 0.5f * height, 0.0f}, {0.5f * bar, 0.5f * height, 0.5f * bar});
+  }
+  for (int k = 0; k < rails; ++k) {
+    const float y = (static_cast<float>(k) + 0.5f) / static_cast<float>(rails) * height;
+    add_box({0.0f, y, 0.0f}, {0.5f * width + bar, 0.5f * bar, 0.3f * bar});
+  }
   return m;
 }
 

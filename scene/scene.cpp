@@ -1,4 +1,4 @@
-// Built-in scenes.
+// The shapes scene of the frame golden test, and light-shape names.
 #include "scene/scene.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -6,6 +6,14 @@
 #include "scene/procedural.h"
 
 namespace penumbra::scene {
+
+const char* to_string(LightShape s) {
+  switch (s) {
+    case LightShape::Sphere: return "sphere";
+    case LightShape::Rect: return "rect";
+  }
+  return "?";
+}
 
 Scene make_default_scene() {
   Scene s;

@@ -21,6 +21,20 @@ struct DrawableObject {
   glm::mat3 normal_matrix{1.0f};
   glm::vec3 albedo{0.8f};
   bool casts_shadow = true;
+  // Triangles with adjacency (6 indices each, into `vertices`) for silhouette algorithms,
+  // built for casters only (scene/adjacency.h documents the boundary policy), and whether the
+  // mesh is a closed 2-manifold.
+  std::vector<std::uint32_t> adjacency;
+  bool closed = false;
+  std::size_t silhouette_candidates = 0;  // triangles in `adjacency`
+
+  MeshView<shaders::MeshVertex> adjacency_view() const {
+    MeshView<shaders::MeshVertex> m;
+    m.vertices = vertices;
+    m.indices = adjacency;
+    m.topology = Topology::TrianglesAdjacency;
+    return m;
+  }
 
   MeshView<shaders::MeshVertex> view() const {
     MeshView<shaders::MeshVertex> m;
@@ -58,8 +72,16 @@ struct FrameOptions {
 };
 
 // The frame buffer every technique renders into: target 0 RGBA8 lit image, target 1 R32F
-// visibility of the light (1 = lit), D32F depth, 8-bit stencil.
+// visibility of the light (1 = lit), target 2 RGBA32F linear radiance for multi-pass
+// techniques (alpha 1 where geometry was drawn), D32F depth, 8-bit stencil.
 Framebuffer make_frame_buffer(int width, int height);
+
+// Target 2 (linear radiance) -> target 0 (display encoding) where target 2's alpha is
+// non-zero; the clear colour stays elsewhere. A blit with a conversion, like glBlitFramebuffer.
+void resolve_display(Framebuffer& fb, const FrameOptions& o);
+
+// The stencil buffer as a picture (report fig. 2.6): green where 0, red where non-zero.
+void write_stencil_png(const std::string& path, const Framebuffer& fb);
 
 // The frame without shadows: clear, then one lit pass with depth test.
 void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t);

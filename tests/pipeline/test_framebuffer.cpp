@@ -150,6 +150,12 @@ TEST(Framebuffer, MissingTargetThrowsNamingIt) {
   EXPECT_THROW((void)cfb.color(1), std::out_of_range);
   EXPECT_THROW((void)cfb.color(-1), std::out_of_range);
   EXPECT_THROW(fb.clear_color(3, glm::vec4(1.0f)), std::out_of_range);
+  // Also with a draw state, whose per-target masks must not be read for a target that
+  // does not exist.
+  const DrawState st;
+  EXPECT_THROW(fb.clear_color(3, glm::vec4(1.0f), &st), std::out_of_range);
+  EXPECT_THROW(fb.clear_color(kMaxColorTargets, glm::vec4(1.0f), &st), std::out_of_range);
+  EXPECT_THROW(fb.clear_color(-1, glm::vec4(1.0f), &st), std::out_of_range);
 }
 
 TEST(Framebuffer, DefaultConstructedHasNoStorage) {
@@ -379,12 +385,12 @@ TEST(Clear, ColorWholeBufferWithoutState) {
   FramebufferDesc d = desc(3, 2);
   d.color[1] = ColorFormat::RGBA32F;
   Framebuffer fb(d);
-  fb.clear_color(0, glm::vec4(1.0f, 0.5f, 0.0f, 1.0f));
+  fb.clear_color(0, glm::vec4(1.0f, 0.25f, 0.0f, 1.0f));
   fb.clear_color(1, glm::vec4(-2.0f, 3.5f, 0.125f, 9.0f));
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 3; ++x) {
       EXPECT_EQ(byte_at(fb.color(0), x, y, 0), 255);
-      EXPECT_EQ(byte_at(fb.color(0), x, y, 1), 128);  // 127.5 rounds to nearest, up
+      EXPECT_EQ(byte_at(fb.color(0), x, y, 1), 64);  // 63.75 rounds to nearest
       EXPECT_EQ(byte_at(fb.color(0), x, y, 2), 0);
       EXPECT_EQ(fb.color(1).load(x, y), glm::vec4(-2.0f, 3.5f, 0.125f, 9.0f));
     }

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <limits>
 #include <string>
@@ -125,7 +126,7 @@ std::vector<std::uint8_t> encode_png(int width, int height, const std::vector<st
   std::vector<std::uint8_t> ihdr;
   put_be32(ihdr, static_cast<std::uint32_t>(width));
   put_be32(ihdr, static_cast<std::uint32_t>(height));
-  for (std::uint8_t v : {8, 6, 0, 0, 0}) ihdr.push_back(v);  // 8-bit RGBA, deflate, no interlace
+  for (std::uint8_t v : std::initializer_list<std::uint8_t>{8, 6, 0, 0, 0}) ihdr.push_back(v);  // 8-bit RGBA, deflate, no interlace
   put_chunk(png, "IHDR", ihdr);
   put_chunk(png, "IDAT", z);
   put_chunk(png, "IEND", {});
@@ -188,7 +189,11 @@ TEST(ReadImage, CorruptFilesThrowNamingThePath) {
   write_bytes(dir / "garbage.png", "this is not an image at all, just text");
   write_bytes(dir / "empty.exr", "");
   write_bytes(dir / "garbage.exr", std::string("\x76\x2f\x31\x01") + " not really an OpenEXR file");
-  for (const char* name : {"truncated.png", "garbage.png", "empty.exr", "garbage.exr"}) {
+  std::vector<float> floats(32 * 32 * 4);
+  for (std::size_t i = 0; i < floats.size(); ++i) floats[i] = static_cast<float>(hash8(static_cast<std::uint32_t>(i)));
+  write_exr((dir / "truncated.exr").string(), floats.data(), 32, 32, 4);
+  fs::resize_file(dir / "truncated.exr", fs::file_size(dir / "truncated.exr") * 2 / 3);
+  for (const char* name : {"truncated.png", "garbage.png", "empty.exr", "garbage.exr", "truncated.exr"}) {
     const std::string path = (dir / name).string();
     try {
       (void)read_image(path);

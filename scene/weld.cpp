@@ -1,0 +1,56 @@
+// Position welding through a hash map keyed by the bit patterns of the coordinates.
+#include "scene/weld.h"
+
+#include <bit>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace penumbra::scene {
+
+namespace {
+
+struct Key {
+  std::uint32_t x, y, z;
+  bool operator==(const Key&) const = default;
+};
+
+std::uint32_t bits(float f) {
+  if (f == 0.0f) f = 0.0f;  // -0 and +0 are the same place
+  return std::bit_cast<std::uint32_t>(f);
+}
+
+struct KeyHash {
+  std::size_t operator()(const Key& k) const {
+    // 64-bit mix (splitmix64 finaliser) of the three words: cheap, and spreads the low bits that
+    // nearby float values share.
+    std::uint64_t h = (static_cast<std::uint64_t>(k.x) << 32) ^ k.y;
+    h ^= static_cast<std::uint64_t>(k.z) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 30; h *= 0xBF58476D1CE4E5B9ull;
+    h ^= h >> 27; h *= 0x94D049BB133111EBull;
+    h ^= h >> 31;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+}  // namespace
+
+Weld weld_by_position(std::span<const glm::vec3> positions) {
+  if (positions.size() > 0xFFFFFFFFull) throw std::length_error("weld: more than 2^32 vertices");
+  Weld w;
+  w.remap.resize(positions.size());
+  std::unordered_map<Key, std::uint32_t, KeyHash> index;
+  index.reserve(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const glm::vec3 p = positions[i];
+    const Key k{bits(p.x), bits(p.y), bits(p.z)};
+    const auto [it, inserted] = index.try_emplace(k, static_cast<std::uint32_t>(w.positions.size()));
+    if (inserted) {
+      w.positions.push_back(p);
+      w.first.push_back(static_cast<std::uint32_t>(i));
+    }
+    w.remap[i] = it->second;
+  }
+  return w;
+}
+
+}  // namespace penumbra::scene

@@ -1,0 +1,111 @@
+// The stencil shadow volume shader family (report 2.3, 4.4): silhouette detection on
+// triangles with adjacency and extrusion to infinity (w = 0), shared by the CPU path and the
+// geometry shader so both produce bit-identical volume geometry.
+//
+// The light is a homogeneous position: (x, y, z, 1) for a point light, (-d, 0) for a
+// directional light travelling along d. A vertex p extrudes along p * L.w - L.xyz.
+#pragma once
+
+#include <array>
+#include <span>
+
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+#include "pipeline/draw.h"
+#include "shaders/basic.h"
+
+namespace penumbra::shaders {
+
+struct VolumeVaryings {
+  glm::vec4 position;   // clip space
+  glm::vec4 world;      // homogeneous world position (w = 1 for mesh vertices)
+};
+
+// Vertex stage for volume drawing: world position kept for the geometry stage.
+struct VolumeVS {
+  glm::mat4 model{1.0f};
+  glm::mat4 view_projection{1.0f};
+  VolumeVaryings operator()(const MeshVertex& v) const {
+    const glm::vec4 w = model * glm::vec4(v.position, 1.0f);
+    return {view_projection * w, w};
+  }
+};
+
+// Vertex stage for CPU-built volumes: the vertex already is a homogeneous world position.
+struct HomogeneousVS {
+  glm::mat4 view_projection{1.0f};
+  VolumeVaryings operator()(const glm::vec4& world) const { return {view_projection * world, world}; }
+};
+
+// A triangle faces the light when its (counter-clockwise) normal points toward the light;
+// exactly zero (degenerate, or the light in its plane) counts as not facing (scene/prepare.h).
+inline bool faces_light(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec4& light) {
+  const glm::vec3 n = glm::cross(b - a, c - a);
+  const glm::vec3 to_light = glm::vec3(light) - a * light.w;
+  return glm::dot(n, to_light) > 0.0f;
+}
+
+inline glm::vec4 extrude_to_infinity(const glm::vec3& p, const glm::vec4& light) {
+  return glm::vec4(p * light.w - glm::vec3(light), 0.0f);
+}
+
+// The volume geometry of one triangle with adjacency (world positions in the 6-index order
+// (v0, a01, v1, a12, v2, a20)), as triangle strips handed to `strip(first, count)` through
+// `emit(vertex)`: nothing unless the triangle faces the light; else the front cap (with caps),
+// one quad per silhouette edge (report listing 4.3: e0, e0 at infinity, e1, e1 at infinity),
+// and the back cap: the triangle at infinity, reversed so it faces out of the volume. Open
+// edges carry the triangle's own opposite vertex (scene/adjacency.h), so their "neighbour"
+// faces away and they always extrude: the volume of an open caster stays closed.
+// Returns the number of silhouette edges.
+template <class Emit, class End>
+int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, bool caps, Emit&& emit, End&& end) {
+  if (!faces_light(w[0], w[2], w[4], light)) return 0;
+  if (caps) {
+    emit(glm::vec4(w[0], 1.0f)); emit(glm::vec4(w[2], 1.0f)); emit(glm::vec4(w[4], 1.0f));
+    end();
+  }
+  int edges = 0;
+  for (int e = 0; e < 3; ++e) {
+    const glm::vec3& e0 = w[static_cast<std::size_t>(2 * e)];
+    const glm::vec3& adj = w[static_cast<std::size_t>(2 * e + 1)];
+    const glm::vec3& e1 = w[static_cast<std::size_t>((2 * e + 2) % 6)];
+    if (faces_light(e0, adj, e1, light)) continue;   // the neighbour faces the light too
+    ++edges;
+    emit(glm::vec4(e0, 1.0f)); emit(extrude_to_infinity(e0, light));
+    emit(glm::vec4(e1, 1.0f)); emit(extrude_to_infinity(e1, light));
+    end();
+  }
+  if (caps) {
+    emit(extrude_to_infinity(w[0], light)); emit(extrude_to_infinity(w[4], light)); emit(extrude_to_infinity(w[2], light));
+    end();
+  }
+  return edges;
+}
+
+// The geometry-shader path (report listings 4.2 and 4.3): no mesh triangle passes through.
+struct ShadowVolumeGS {
+  static constexpr Topology input = Topology::TrianglesAdjacency;
+  static constexpr GeometryOutput output = GeometryOutput::TriangleStrip;
+  static constexpr int max_vertices = 18;   // front cap 3 + three quads 12 + back cap 3
+
+  glm::mat4 view_projection{1.0f};
+  glm::vec4 light{0.0f, 10.0f, 0.0f, 1.0f};
+  bool caps = true;                         // z-fail needs them, z-pass does not
+
+  void operator()(std::span<const VolumeVaryings, 6> in, Emitter<VolumeVaryings>& out) const {
+    std::array<glm::vec3, 6> w;
+    for (std::size_t i = 0; i < 6; ++i) w[i] = glm::vec3(in[i].world);
+    extrude_triangle(std::span<const glm::vec3, 6>(w), light, caps,
+                     [&](const glm::vec4& p) { out.emit({view_projection * p, p}); }, [&] { out.end_primitive(); });
+  }
+};
+
+// Writes nothing but the stencil (colour masks off in the volume pass).
+struct StencilOnlyFS {
+  void operator()(const VolumeVaryings&, const FragCoord&) const {}
+};
+
+}  // namespace penumbra::shaders

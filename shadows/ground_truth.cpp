@@ -1,0 +1,308 @@
+// Embree scene of a PreparedScene and the per-pixel occlusion estimate of area-light
+// visibility (definitions, noise and epsilon in ground_truth.h).
+#include "shadows/ground_truth.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <thread>
+
+#include <embree3/rtcore.h>
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+
+namespace penumbra::shadows {
+
+namespace {
+
+// Geometry masks: bit 0 every object (camera rays, and shadow rays when receivers occlude),
+// bit 1 the shadow casters.
+constexpr unsigned kMaskAll = 1u, kMaskCasters = 2u;
+constexpr float kShadowTFar = 1.0f - 1e-5f;
+constexpr double kRelativeEpsilon = 1e-4;
+constexpr int kPacket = 16;
+
+double max_abs(glm::dvec3 p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z), 1.0}); }
+
+void error_callback(void* user, RTCError code, const char* message) {
+  auto* log = static_cast<std::string*>(user);
+  if (log->empty()) *log = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+}
+
+// Rays from one origin to `n` emitter points; returns how many are unoccluded.
+int count_unoccluded(RTCScene scene, glm::vec3 origin, const EmitterFrame& frame, const glm::vec2* u, int n,
+                     glm::vec2 rotation, bool rotate, unsigned mask) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  RTCRay16 r;
+  alignas(64) int valid[kPacket];
+  int lit = 0;
+  for (int base = 0; base < n; base += kPacket) {
+    const int m = std::min(kPacket, n - base);
+    for (int k = 0; k < kPacket; ++k) {
+      valid[k] = k < m ? -1 : 0;
+      glm::vec3 d(0.0f, 1.0f, 0.0f);
+      if (k < m) {
+        const glm::vec2 uk = rotate ? cranley_patterson(u[base + k], rotation) : u[base + k];
+        d = frame.point(uk) - origin;
+      }
+      r.org_x[k] = origin.x;
+      r.org_y[k] = origin.y;
+      r.org_z[k] = origin.z;
+      r.tnear[k] = 0.0f;
+      r.dir_x[k] = d.x;
+      r.dir_y[k] = d.y;
+      r.dir_z[k] = d.z;
+      r.time[k] = 0.0f;
+      r.tfar[k] = kShadowTFar;
+      r.mask[k] = mask;
+      r.id[k] = static_cast<unsigned>(k);
+      r.flags[k] = 0;
+    }
+    rtcOccluded16(valid, scene, &ctx, &r);
+    for (int k = 0; k < m; ++k) lit += r.tfar[k] >= 0.0f ? 1 : 0;  // occluded rays get tfar = -inf
+  }
+  return lit;
+}
+
+// Whether some emitter point lies strictly above the tangent plane (p, n) and, for a rect,
+// p lies strictly on the emitting side.
+bool receives_light(const AreaLight& light, glm::vec3 p, glm::vec3 n) {
+  if (light.shape == LightShape::Rect) {
+    if (!(glm::dot(p - light.centre, light.normal) > 0.0f)) return false;
+    const glm::vec3 a = 0.5f * light.size.x * light.tangent, b = 0.5f * light.size.y * light.bitangent();
+    const float c = glm::dot(n, light.centre - p);
+    const float spread = std::fabs(glm::dot(n, a)) + std::fabs(glm::dot(n, b));  // the best corner
+    return c + spread > 0.0f;
+  }
+  const glm::vec3 cp = light.centre - p;
+  const float len = glm::length(cp);
+  if (!(len > 0.0f)) return true;
+  const float nw = glm::dot(n, cp) / len;
+  return glm::dot(n, cp) + light.radius * std::sqrt(std::max(0.0f, 1.0f - nw * nw)) > 0.0f;
+}
+
+}  // namespace
+
+double noise_sigma(int samples) { return samples > 0 ? 0.5 / std::sqrt(static_cast<double>(samples)) : 0.5; }
+
+std::vector<std::uint8_t> receiver_mask(const VisibilityImage& img, bool exclude_unlit) {
+  std::vector<std::uint8_t> m(img.surface.size(), 0);
+  for (std::size_t i = 0; i < m.size(); ++i)
+    m[i] = static_cast<std::uint8_t>(img.surface[i] != 0 && (!exclude_unlit || img.receives_light[i] != 0));
+  return m;
+}
+
+struct GroundTruth::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::size_t triangles = 0;
+  std::string error;  // the first message of Embree's error callback
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+  void check(const char* what) const {
+    const RTCError e = rtcGetDeviceError(device);
+    if (e != RTC_ERROR_NONE || !error.empty())
+      throw std::runtime_error(std::string("ground truth: ") + what + " failed: " +
+                               (error.empty() ? "Embree error " + std::to_string(static_cast<int>(e)) : error));
+  }
+};
+
+GroundTruth::GroundTruth(const PreparedScene& s) : impl_(std::make_unique<Impl>()) {
+  // Validate everything before Embree sees it (contract 5: the message names the object).
+  for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+    const DrawableObject& o = s.objects[oi];
+    if (o.indices.size() % 3 != 0)
+      throw std::invalid_argument("ground truth: object " + std::to_string(oi) + " has " +
+                                  std::to_string(o.indices.size()) + " indices, not a multiple of 3");
+    for (std::uint32_t i : o.indices)
+      if (i >= o.vertices.size())
+        throw std::invalid_argument("ground truth: object " + std::to_string(oi) + " index " + std::to_string(i) +
+                                    " out of range (" + std::to_string(o.vertices.size()) + " vertices)");
+  }
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device)
+    throw std::runtime_error("ground truth: rtcNewDevice failed: Embree error " +
+                             std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))));
+  rtcSetDeviceErrorFunction(impl_->device, error_callback, &impl_->error);
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  impl_->check("rtcNewScene");
+  for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+    const DrawableObject& o = s.objects[oi];
+    if (o.indices.empty()) continue;
+    RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const std::size_t nv = o.vertices.size(), nt = o.indices.size() / 3;
+    auto* v = static_cast<float*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
+    auto* idx = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), nt));
+    if (!v || !idx) {
+      rtcReleaseGeometry(g);
+      impl_->check("rtcSetNewGeometryBuffer");
+      throw std::runtime_error("ground truth: rtcSetNewGeometryBuffer returned no buffer");
+    }
+    for (std::size_t i = 0; i < nv; ++i) {
+      const glm::vec4 w = o.model * glm::vec4(o.vertices[i].position, 1.0f);
+      if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) {
+        rtcReleaseGeometry(g);
+        throw std::invalid_argument("ground truth: object " + std::to_string(oi) + " vertex " + std::to_string(i) +
+                                    " is not finite in world space");
+      }
+      v[3 * i + 0] = w.x;
+      v[3 * i + 1] = w.y;
+      v[3 * i + 2] = w.z;
+    }
+    std::copy(o.indices.begin(), o.indices.end(), idx);
+    rtcSetGeometryMask(g, o.casts_shadow ? (kMaskAll | kMaskCasters) : kMaskAll);
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(impl_->scene, g);
+    rtcReleaseGeometry(g);
+    impl_->triangles += nt;
+  }
+  rtcCommitScene(impl_->scene);
+  impl_->check("building the Embree scene");
+}
+
+GroundTruth::~GroundTruth() = default;
+GroundTruth::GroundTruth(GroundTruth&&) noexcept = default;
+GroundTruth& GroundTruth::operator=(GroundTruth&&) noexcept = default;
+
+std::size_t GroundTruth::triangle_count() const { return impl_->triangles; }
+
+float GroundTruth::visibility_at(glm::vec3 p, glm::vec3 normal, const AreaLight& light, int samples,
+                                 std::uint32_t seed, glm::vec2 rotation, bool non_casters_occlude) const {
+  if (samples < 1 || samples > kMaxSamples)
+    throw std::invalid_argument("ground truth: samples must be in 1.." + std::to_string(kMaxSamples) + ", got " +
+                                std::to_string(samples));
+  const std::vector<glm::vec2> u = stratified_samples(samples, seed);
+  const double eps = kRelativeEpsilon * max_abs(glm::dvec3(p));
+  const glm::vec3 origin = glm::vec3(glm::dvec3(p) + eps * glm::dvec3(normal));
+  const bool rotate = rotation.x != 0.0f || rotation.y != 0.0f;
+  const int lit = count_unoccluded(impl_->scene, origin, emitter_frame(light, p), u.data(), samples, rotation, rotate,
+                                   non_casters_occlude ? kMaskAll : kMaskCasters);
+  return static_cast<float>(lit) / static_cast<float>(samples);
+}
+
+VisibilityImage GroundTruth::visibility(const Framebuffer& fb, const CameraMatrices& camera, const AreaLight& light,
+                                        int samples, std::uint32_t seed, const TraceOptions& options) const {
+  if (!fb.has_depth()) throw std::invalid_argument("ground truth: the frame buffer has no depth buffer");
+  return visibility(fb.depth_data().data(), fb.width(), fb.height(), camera, light, samples, seed, options);
+}
+
+VisibilityImage GroundTruth::visibility(const float* depth, int width, int height, const CameraMatrices& camera,
+                                        const AreaLight& light, int samples, std::uint32_t seed,
+                                        const TraceOptions& options) const {
+  if (samples < 1 || samples > kMaxSamples)
+    throw std::invalid_argument("ground truth: samples must be in 1.." + std::to_string(kMaxSamples) + ", got " +
+                                std::to_string(samples));
+  if (width < 0 || height < 0) throw std::invalid_argument("ground truth: negative image size");
+  if (!depth && width > 0 && height > 0) throw std::invalid_argument("ground truth: no depth buffer");
+  VisibilityImage img;
+  img.width = width;
+  img.height = height;
+  const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  img.visibility.assign(count, 1.0f);
+  img.surface.assign(count, 0);
+  img.receives_light.assign(count, 0);
+  if (count == 0) return img;
+
+  const std::vector<glm::vec2> u = stratified_samples(samples, seed);
+  const glm::dmat4 inv = glm::inverse(glm::dmat4(camera.view_projection));
+  const unsigned shadow_mask = options.non_casters_occlude ? kMaskAll : kMaskCasters;
+  auto unproject = [&](int x, int y, double d) {
+    const glm::dvec4 ndc(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0);
+    const glm::dvec4 w = inv * ndc;
+    return glm::dvec3(w) / w.w;
+  };
+
+  auto shade_row = [&](int y) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int x = 0; x < width; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * width + x;
+      const float d = depth[i];
+      if (!(d < 1.0f)) continue;  // background (and NaN): visibility 1, not a surface
+      const glm::dvec3 p = unproject(x, y, d);
+      const float d_next = d < std::nextafter(1.0f, 0.0f) ? std::nextafter(d, 2.0f) : std::nextafter(d, 0.0f);
+      const double step = glm::length(unproject(x, y, d_next) - p);
+      const double eps = kRelativeEpsilon * max_abs(p) + 4.0 * step;
+
+      // The camera ray from the near plane through p gives the surface's geometric normal.
+      const glm::dvec3 o = unproject(x, y, 0.0);
+      const glm::dvec3 dir = p - o;
+      const double len = glm::length(dir);
+      const double tol = (1e-3 * len + 16.0 * step) / std::max(len, 1e-30);
+      RTCRayHit rh;
+      rh.ray.org_x = static_cast<float>(o.x);
+      rh.ray.org_y = static_cast<float>(o.y);
+      rh.ray.org_z = static_cast<float>(o.z);
+      rh.ray.tnear = 0.0f;
+      rh.ray.dir_x = static_cast<float>(dir.x);
+      rh.ray.dir_y = static_cast<float>(dir.y);
+      rh.ray.dir_z = static_cast<float>(dir.z);
+      rh.ray.time = 0.0f;
+      rh.ray.tfar = static_cast<float>(1.0 + tol);
+      rh.ray.mask = kMaskAll;
+      rh.ray.id = 0;
+      rh.ray.flags = 0;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(impl_->scene, &ctx, &rh);
+      glm::dvec3 n(0.0);
+      bool have_normal = false;
+      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && std::fabs(static_cast<double>(rh.ray.tfar) - 1.0) <= tol) {
+        n = glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+        const double nl = glm::length(n);
+        if (nl > 0.0 && std::isfinite(nl)) {
+          n /= nl;
+          if (glm::dot(n, dir) > 0.0) n = -n;  // the side the camera sees
+          have_normal = true;
+        }
+      }
+      const glm::dvec3 offset_dir = have_normal ? n : -dir / std::max(len, 1e-30);
+      const glm::vec3 origin = glm::vec3(p + eps * offset_dir);
+      const glm::vec3 pf = glm::vec3(p);
+
+      const glm::vec2 rot = options.rotate_per_pixel
+                                ? cranley_patterson_offset(seed, static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))
+                                : glm::vec2(0.0f);
+      const int lit = count_unoccluded(impl_->scene, origin, emitter_frame(light, pf), u.data(), samples, rot,
+                                       options.rotate_per_pixel, shadow_mask);
+      img.visibility[i] = static_cast<float>(lit) / static_cast<float>(samples);
+      img.surface[i] = 1;
+      img.receives_light[i] = static_cast<std::uint8_t>(!have_normal || receives_light(light, pf, glm::vec3(n)));
+    }
+  };
+
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, height);
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int y = next.fetch_add(1); y < height; y = next.fetch_add(1)) shade_row(y);
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads - 1));
+  for (int t = 1; t < threads; ++t) {
+    try {
+      pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;  // fewer threads: the rows are shared out all the same, the image is identical
+    }
+  }
+  work();
+  for (auto& t : pool) t.join();
+  return img;
+}
+
+}  // namespace penumbra::shadows

@@ -1,0 +1,121 @@
+// Ray-traced ground truth for the visibility term: the visible fraction of an area light at
+// each pixel's surface point, by Embree occlusion rays to stratified points of the emitter.
+//
+// Definition (SEED-NOTES.md, area_light.h): visibility(p) = fraction of the emitter, sampled
+// uniformly by area, visible from p. The estimate is the unoccluded fraction of rays from p to
+// sample_point(light, p, u_i), u_i = stratified_samples(samples, seed), optionally shifted by
+// a per-pixel Cranley-Patterson rotation (default on: the error becomes noise that does not
+// correlate between pixels; off: every pixel uses the very points accumulated hard shadows
+// use, so their difference is only rasterization and bias).
+//
+// Noise. For N independent samples the standard error is sqrt(V(1-V)/N) <= 0.5/sqrt(N):
+// 0.0156 at the default N = 1024. The jittered grid (N square) never does worse than
+// independent samples (stratified sampling with equal strata, for any visibility function)
+// and far better across a penumbra: a straight occluder edge over a rect light crosses at
+// most 2 sqrt(N) - 1 of the N strata, so sigma <= sqrt(2 sqrt(N) - 1) / (2N) = 0.0039 at
+// N = 1024. noise_sigma() returns the bound 0.5/sqrt(N). The errors the ground truth is
+// there to measure are penumbra-sized (PCSS, wedges: 0.05 .. 0.5 in the penumbra), so 1024
+// samples (the report's own reference, 2.3.3) keeps the noise at least 3x under the smallest
+// of them even in the worst case, and ~13x at a straight edge.
+//
+// Pixels. Each pixel's point is reconstructed from the camera depth buffer at the pixel
+// centre, window depth d in [0, 1] (glDepthRange(0, 1), the whole framebuffer as viewport):
+// p = inverse(view_projection) * (2 (x + 1/2) / w - 1, 2 (y + 1/2) / h - 1, 2 d - 1, 1), in
+// double precision. Depth >= 1 (or NaN) is background: visibility 1, surface flag 0.
+//
+// Self-intersection. p is moved off its surface before the shadow rays leave it:
+//   origin = p + eps * n,  eps = 1e-4 * max(1, max|p_i|) + 4 * |p(d + ulp) - p|,
+// n the unit geometric normal facing the camera, found by tracing the camera ray of the pixel
+// into the same scene (accepted when the hit lies within 1e-3 of the ray length + 16 depth
+// ulps of p; otherwise - a silhouette pixel the rasterizer and the ray tracer assign to
+// different surfaces - n is the unit vector towards the camera). The first term covers float
+// rounding of world positions (2^-13 relative, ~800 ulps), the second the depth buffer's
+// quantization at that pixel; light leaking at contacts is bounded by eps (1e-3 units in a
+// scene of size 10, under a twentieth of a pixel at 640x480). Shadow rays run over
+// t in [0, 1 - 1e-5] of origin -> emitter point, so geometry behind the emitter is ignored.
+//
+// Occluders. Every object occludes by default, casters or not: a receiver is opaque too (a
+// floor shadows what is under it, a wall between light and point blocks it whatever its
+// casts_shadow says). TraceOptions::non_casters_occlude = false restricts occluders to the
+// objects with casts_shadow, matching techniques that only render casters into their
+// shadow data. Camera rays always see every object.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "pipeline/framebuffer.h"
+#include "shadows/area_light.h"
+#include "shadows/frame.h"
+
+namespace penumbra::shadows {
+
+inline constexpr int kDefaultGroundTruthSamples = 1024;
+
+// 0.5 / sqrt(samples): the standard error bound of the visibility estimate (see above).
+double noise_sigma(int samples);
+
+struct TraceOptions {
+  bool rotate_per_pixel = true;     // per-pixel Cranley-Patterson rotation of the sample set
+  bool non_casters_occlude = true;  // false: only casts_shadow objects occlude
+  int threads = 0;                  // rows in parallel; <= 0: std::thread::hardware_concurrency()
+};
+
+struct VisibilityImage {
+  int width = 0, height = 0;
+  std::vector<float> visibility;      // width*height, rows bottom-up like the framebuffer; 1 = lit
+  std::vector<std::uint8_t> surface;  // 1: a surface point (depth < 1), 0: background
+  // 1: a surface point whose direct light from the emitter is not identically zero: some
+  // emitter point lies strictly above the surface's tangent plane (n . (s - p) > 0 with the
+  // camera-facing geometric normal) and, for a rect, p lies strictly on the emitting side.
+  // Where no normal was found (see above) the flag is 1. Background: 0.
+  std::vector<std::uint8_t> receives_light;
+};
+
+// The pixels error metrics count: surface pixels, and with exclude_unlit those that receive
+// light (see VisibilityImage). One byte per pixel, 1 = counted.
+std::vector<std::uint8_t> receiver_mask(const VisibilityImage& img, bool exclude_unlit = false);
+
+class GroundTruth {
+ public:
+  // Builds the Embree scene (world-space triangles of every object, BVH build quality high,
+  // robust traversal). Throws std::invalid_argument for out-of-range indices or non-finite
+  // vertices (naming the object), std::runtime_error when Embree fails.
+  explicit GroundTruth(const PreparedScene& scene);
+  ~GroundTruth();
+  GroundTruth(GroundTruth&&) noexcept;
+  GroundTruth& operator=(GroundTruth&&) noexcept;
+  GroundTruth(const GroundTruth&) = delete;
+  GroundTruth& operator=(const GroundTruth&) = delete;
+
+  // The visibility image for the camera depth buffer of fb (which must have depth; the frame
+  // buffer of make_frame_buffer after a technique's render). Throws std::invalid_argument for
+  // a missing depth buffer, samples outside 1..kMaxSamples.
+  VisibilityImage visibility(const Framebuffer& fb, const CameraMatrices& camera, const AreaLight& light,
+                             int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
+                             const TraceOptions& options = {}) const;
+  // The same from a raw depth buffer of width*height window depths, rows bottom-up.
+  VisibilityImage visibility(const float* depth, int width, int height, const CameraMatrices& camera,
+                             const AreaLight& light, int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
+                             const TraceOptions& options = {}) const;
+
+  // Visibility at one world point p with surface normal `normal` (unit or zero; zero: no
+  // offset along it, only for points in free space). The origin moves by 1e-4 max(1, max|p_i|)
+  // along the normal. `rotation` is the Cranley-Patterson offset applied to every sample
+  // (zero: the plain stratified set).
+  float visibility_at(glm::vec3 p, glm::vec3 normal, const AreaLight& light, int samples = kDefaultGroundTruthSamples,
+                      std::uint32_t seed = 1, glm::vec2 rotation = glm::vec2(0.0f),
+                      bool non_casters_occlude = true) const;
+
+  std::size_t triangle_count() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace penumbra::shadows

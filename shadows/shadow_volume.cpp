@@ -1,0 +1,202 @@
+// Stencil shadow volume passes.
+#include "shadows/shadow_volume.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "shaders/shadow_volume.h"
+
+namespace penumbra::shadows {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Linear radiance of the direct term (albedo * light * N.L), added where the stencil is 0;
+// output 1 marks the pixel lit in the visibility target.
+struct DirectLightFS {
+  glm::vec3 light_position{0.0f};
+  glm::vec4 light_h{0.0f};
+  glm::vec3 light_color{1.0f};
+  glm::vec3 albedo{0.8f};
+  FragmentOutput operator()(const shaders::LitVaryings& in, const FragCoord& f) const {
+    glm::vec3 n = in.world_normal;
+    if (!f.front_facing) n = -n;
+    const glm::vec3 lp = light_h.w != 0.0f ? light_position : in.world_position + glm::vec3(light_h) * 1e6f;
+    FragmentOutput o;
+    const glm::vec3 c = shaders::lambert(in.world_position, n, lp, light_color, albedo, glm::vec3(0.0f), 1.0f);
+    o.color[0] = glm::vec4(0.0f);
+    o.color[1] = glm::vec4(1.0f);
+    o.color[2] = glm::vec4(c, 0.0f);
+    return o;
+  }
+};
+
+// The ambient term; output 1 = 0 (not yet known to be lit).
+struct AmbientFS {
+  glm::vec3 albedo{0.8f};
+  glm::vec3 ambient{0.1f};
+  FragmentOutput operator()(const shaders::LitVaryings&, const FragCoord&) const {
+    FragmentOutput o;
+    o.color[1] = glm::vec4(0.0f);
+    o.color[2] = glm::vec4(albedo * ambient, 1.0f);
+    return o;
+  }
+};
+}  // namespace
+
+glm::vec4 homogeneous_light(const scene::Light& l) {
+  if (l.type == scene::LightType::Directional) {
+    const float n = glm::length(l.direction);
+    const glm::vec3 d = n > 0.0f ? l.direction / n : glm::vec3(0.0f, -1.0f, 0.0f);
+    return glm::vec4(-d, 0.0f);
+  }
+  return glm::vec4(l.position, 1.0f);
+}
+
+CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height) {
+  CameraMatrices m;
+  m.view = glm::lookAt(c.eye, c.target, c.up);
+  // Everitt & Kilgard (2002): an epsilon keeps points at infinity strictly inside the far
+  // plane despite rounding; 2^-22 is a few float ulps of 1.
+  m.projection = glm::tweakedInfinitePerspective(glm::radians(c.fov_y_degrees),
+                                                 static_cast<float>(width) / static_cast<float>(height), c.near, 2.4e-7f);
+  m.view_projection = m.projection * m.view;
+  return m;
+}
+
+std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out) {
+  std::size_t edges = 0;
+  std::array<glm::vec4, 4> strip;
+  int n = 0;
+  auto emit = [&](const glm::vec4& v) { strip[static_cast<std::size_t>(n++)] = v; };
+  auto end = [&] {
+    // Strip decomposition as the pipeline does it for a geometry shader (geometry.h).
+    for (int i = 0; i + 2 < n; ++i) {
+      if (i % 2 == 0) out.insert(out.end(), {strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i + 2)]});
+      else out.insert(out.end(), {strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 2)]});
+    }
+    n = 0;
+  };
+  std::array<glm::vec3, 6> w;
+  for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    edges += static_cast<std::size_t>(shaders::extrude_triangle(std::span<const glm::vec3, 6>(w), light, caps, emit, end));
+  }
+  return edges;
+}
+
+VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light) {
+  VolumeCount c;
+  std::array<glm::vec3, 6> w;
+  for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    if (!shaders::faces_light(w[0], w[2], w[4], light)) continue;
+    ++c.light_facing;
+    for (int e = 0; e < 3; ++e)
+      if (!shaders::faces_light(w[static_cast<std::size_t>(2 * e)], w[static_cast<std::size_t>(2 * e + 1)], w[static_cast<std::size_t>((2 * e + 2) % 6)], light))
+        ++c.silhouette_edges;
+  }
+  return c;
+}
+
+void ShadowVolumeTechnique::depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam) {
+  DrawState st;
+  st.depth.test = true;
+  st.raster.cull = CullMode::Back;
+  for (const auto& obj : s.objects) {
+    shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+    p.draw(fb, st, obj.view(), vs, AmbientFS{obj.albedo, s.ambient});
+  }
+}
+
+void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
+                                            const CameraMatrices& cam, const ShadowVolumeSettings& cfg) {
+  fb.clear_stencil(0);
+  DrawState st;
+  st.depth.test = true;
+  st.depth.write = false;
+  st.depth.func = CompareFunc::Less;
+  for (auto& m : st.color_mask) m = ColorMask::none();
+  st.raster.cull = CullMode::None;
+  st.raster.depth_clamp = cfg.far == VolumeFar::DepthClamp;
+  st.stencil.test = true;
+  if (cfg.counting == VolumeCounting::ZPass) {
+    // Report 2.3: increment on front faces, decrement on back faces, where the depth test passes.
+    st.stencil.front.dppass = StencilOp::IncrWrap;
+    st.stencil.back.dppass = StencilOp::DecrWrap;
+  } else {
+    // Report 2.3.2 (Carmack's reverse): count where the depth test fails, back faces up.
+    st.stencil.back.dpfail = StencilOp::IncrWrap;
+    st.stencil.front.dpfail = StencilOp::DecrWrap;
+  }
+  const bool caps = cfg.counting == VolumeCounting::ZFail;
+  for (const auto& obj : s.objects) {
+    if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+    DrawStats ds;
+    if (cfg.extrusion == Extrusion::Cpu) {
+      cpu_volume_.clear();
+      stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, cpu_volume_);
+      MeshView<glm::vec4> m;
+      m.vertices = cpu_volume_;
+      ds = p.draw(fb, st, m, shaders::HomogeneousVS{cam.view_projection}, shaders::StencilOnlyFS{});
+      stats_.volume_triangles += cpu_volume_.size() / 3;
+    } else {
+      ds = p.draw(fb, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
+                  shaders::ShadowVolumeGS{cam.view_projection, light, caps}, shaders::StencilOnlyFS{});
+      const VolumeCount c = count_volume(obj, light);
+      stats_.silhouette_edges += c.silhouette_edges;
+      stats_.volume_triangles += 2 * c.silhouette_edges + (caps ? 2 * c.light_facing : 0);
+    }
+    stats_.stencil_fragments += ds.fragments;
+  }
+}
+
+void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, std::span<const scene::Light> lights,
+                                   const ShadowVolumeSettings& cfg, const FrameOptions& o, PassTimes& t) {
+  if (!fb.has_stencil()) throw std::invalid_argument("shadow volumes need a stencil buffer");
+  if (!fb.has_color(2)) throw std::invalid_argument("shadow volumes need the RGBA32F radiance target 2 (make_frame_buffer)");
+  stats_ = {};
+  const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
+  auto t0 = Clock::now();
+  fb.clear_color(0, o.clear_color);
+  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
+  fb.clear_color(2, glm::vec4(0.0f));
+  fb.clear_depth(1.0f);
+  depth_prepass(p, fb, s, cam);
+  t.ms.emplace_back("depth_prepass", ms_since(t0));
+
+  double volumes_ms = 0.0, lit_ms = 0.0;
+  for (std::size_t li = 0; li < lights.size(); ++li) {
+    const glm::vec4 lh = homogeneous_light(lights[li]);
+    t0 = Clock::now();
+    stencil_volumes(p, fb, s, lh, cam, cfg);
+    volumes_ms += ms_since(t0);
+
+    t0 = Clock::now();
+    DrawState st;
+    st.depth.test = true;
+    st.depth.write = false;
+    st.depth.func = CompareFunc::LEqual;
+    st.raster.cull = CullMode::Back;
+    st.stencil.test = true;
+    st.stencil.front.func = st.stencil.back.func = CompareFunc::Equal;   // lit where the count is 0
+    st.color_mask[0] = ColorMask::none();
+    if (li > 0) st.color_mask[1] = ColorMask::none();
+    st.blend[2].enable = true;                                            // lights add up
+    st.blend[2].src_rgb = st.blend[2].dst_rgb = st.blend[2].src_alpha = st.blend[2].dst_alpha = BlendFactor::One;
+    for (const auto& obj : s.objects) {
+      shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+      p.draw(fb, st, obj.view(), vs, DirectLightFS{lights[li].position, lh, lights[li].color * lights[li].intensity, obj.albedo});
+    }
+    lit_ms += ms_since(t0);
+  }
+  t.ms.emplace_back("volumes", volumes_ms);
+  t0 = Clock::now();
+  resolve_display(fb, o);
+  t.ms.emplace_back("lit", lit_ms + ms_since(t0));
+}
+
+}  // namespace penumbra::shadows

@@ -1,0 +1,75 @@
+// Stencil shadow volumes (report 2.3, 2.3.2, 4.4): a depth pre-pass, the volumes of each
+// light counted in the stencil buffer (z-pass or z-fail, two-sided, wrapping), then the lit
+// pass where the stencil is 0. Volumes are extruded on the CPU or in a geometry shader; both
+// give the same triangles in the same order, so the stencil masks are bit-identical.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec4.hpp>
+
+#include "pipeline/draw.h"
+#include "shadows/frame.h"
+
+namespace penumbra::shadows {
+
+enum class VolumeCounting : std::uint8_t { ZPass, ZFail };
+enum class Extrusion : std::uint8_t { Cpu, Gs };
+// How volumes reaching infinity survive the far plane: the infinite far-plane projection
+// (report eq. 2.3, with Everitt and Kilgard's epsilon), or GL_DEPTH_CLAMP during the volume pass.
+enum class VolumeFar : std::uint8_t { Infinite, DepthClamp };
+
+struct ShadowVolumeSettings {
+  VolumeCounting counting = VolumeCounting::ZFail;
+  Extrusion extrusion = Extrusion::Gs;
+  VolumeFar far = VolumeFar::Infinite;
+};
+
+struct ShadowVolumeStats {
+  std::uint64_t silhouette_edges = 0;
+  std::uint64_t volume_triangles = 0;
+  std::uint64_t stencil_fragments = 0;
+};
+
+// The homogeneous light position (see shaders/shadow_volume.h).
+glm::vec4 homogeneous_light(const scene::Light& l);
+
+// The camera with an infinite far plane (eq. 2.3): used by every pass of the technique so the
+// depths of the pre-pass, the volumes and the lit pass agree.
+CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height);
+
+// CPU extrusion (report 2.3): the volume of one object as a triangle list of homogeneous world
+// positions, in the exact order the geometry shader would emit them.
+std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out);
+
+struct VolumeCount {
+  std::uint64_t light_facing = 0;
+  std::uint64_t silhouette_edges = 0;
+};
+// Light-facing triangles and possible silhouette edges of one object (report 2.3).
+VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light);
+
+class ShadowVolumeTechnique {
+ public:
+  // Full frame into fb (make_frame_buffer): passes "depth_prepass", "volumes", "lit".
+  // Several lights add up; the visibility target holds light 0's mask (0 or 1).
+  void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, std::span<const scene::Light> lights,
+              const ShadowVolumeSettings& cfg, const FrameOptions& o, PassTimes& t);
+
+  // The building blocks, for tests and for accumulated shadows.
+  // Depth (and linear ambient colour into target 2 when present) of every object.
+  void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam);
+  // Clears the stencil and counts the volumes of `light` into it.
+  void stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
+                       const CameraMatrices& cam, const ShadowVolumeSettings& cfg);
+
+  const ShadowVolumeStats& stats() const { return stats_; }
+
+ private:
+  ShadowVolumeStats stats_;
+  std::vector<glm::vec4> cpu_volume_;
+};
+
+}  // namespace penumbra::shadows
