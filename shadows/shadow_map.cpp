@@ -63,8 +63,13 @@ scene::Bounds caster_bounds(const PreparedScene& s) {
 }
 
 void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg) {
+  render_shadow_map(p, s, s.light, cfg);
+}
+
+void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light,
+                                           const ShadowMapSettings& cfg) {
   validate(cfg);
-  light_ = fit_light_view(s.light, caster_bounds(s));
+  light_ = fit_light_view(light, caster_bounds(s));
   if (depth_fb_.width() != cfg.resolution) {
     FramebufferDesc d;
     d.width = d.height = cfg.resolution;

@@ -53,6 +53,8 @@ class ShadowMapTechnique {
 
   // Only the shadow-map pass (for tests and the bench).
   void render_shadow_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
+  // The same from another light (accumulated shadows place point lights on an area light).
+  void render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light, const ShadowMapSettings& cfg);
 
   const Texture2D& shadow_map() const { return map_; }
   const LightView& light_view() const { return light_; }

@@ -1,0 +1,44 @@
+// Accumulated hard shadows (report 2.3.3, jittered shadow volumes): N point lights placed on
+// the area light by the shared stratified sample set (area_light.h), each one's hard shadow
+// (stencil volumes, or a shadow map) adding 1/N into the visibility buffer. With N = 1024 this
+// is the report's reference image.
+#pragma once
+
+#include <cstdint>
+
+#include "shadows/area_light.h"
+#include "shadows/frame.h"
+#include "shadows/shadow_map.h"
+#include "shadows/shadow_volume.h"
+
+namespace penumbra::shadows {
+
+enum class AccumSource : std::uint8_t { ShadowVolumes, ShadowMaps };
+
+struct AccumSettings {
+  int samples = 64;                 // N point lights, 1 .. 4096
+  std::uint32_t seed = 1;
+  AccumSource source = AccumSource::ShadowVolumes;
+  ShadowVolumeSettings volumes;     // source ShadowVolumes
+  ShadowMapSettings maps;           // source ShadowMaps (hard compare per sample)
+};
+
+// The N point lights: sample_point(light, reference, u_i) for u_i = stratified_samples(N, seed).
+std::vector<glm::vec3> accumulation_lights(const AreaLight& light, const glm::vec3& reference, int samples,
+                                           std::uint32_t seed);
+
+class AccumulationTechnique {
+ public:
+  // Passes: "depth_prepass", "samples" (all N volume or shadow-map passes and their
+  // visibility adds), "lit". Target 1 ends as the accumulated visibility in [0, 1].
+  void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light, const AccumSettings& cfg,
+              const FrameOptions& o, PassTimes& t);
+
+  const ShadowVolumeStats& volume_stats() const { return volumes_.stats(); }
+
+ private:
+  ShadowVolumeTechnique volumes_;
+  ShadowMapTechnique maps_;
+};
+
+}  // namespace penumbra::shadows
