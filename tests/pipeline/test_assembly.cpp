@@ -51,14 +51,14 @@ double area2(glm::dvec2 a, glm::dvec2 b, glm::dvec2 c) {
 
 }  // namespace
 
-// GL 4.6 §10.1.1: each vertex is a point; the only vertex provokes.
+// GL 4.6 §10.1 (points): each vertex is a point; the only vertex provokes.
 TEST(Assembly, PointsOnePerIndex) {
   const auto p = run(Topology::Points, {5, 7, 9, 7});
   EXPECT_EQ(ids_of(p), (std::vector<Ids>{{5}, {7}, {9}, {7}}));
   EXPECT_EQ(provoking_of(p), (std::vector<int>{0, 0, 0, 0}));
 }
 
-// GL 4.6 §10.1.3: vertices 2i-1, 2i form line i; an odd trailing vertex is ignored.
+// GL 4.6 §10.1 (separate lines): vertices 2i-1, 2i form line i; an odd trailing vertex is ignored.
 // Last-vertex convention (table 13.2): vertex 2i provokes.
 TEST(Assembly, LinesDropOddTrailingIndex) {
   const auto p = run(Topology::Lines, {10, 11, 12, 13, 14});
@@ -68,7 +68,7 @@ TEST(Assembly, LinesDropOddTrailingIndex) {
   EXPECT_TRUE(run(Topology::Lines, {}).empty());
 }
 
-// GL 4.6 §10.1.2: segment i joins vertices i and i+1; vertex i+1 provokes.
+// GL 4.6 §10.1 (line strips): segment i joins vertices i and i+1; vertex i+1 provokes.
 TEST(Assembly, LineStripConsecutivePairs) {
   const auto p = run(Topology::LineStrip, {4, 8, 2, 6});
   EXPECT_EQ(ids_of(p), (std::vector<Ids>{{4, 8}, {8, 2}, {2, 6}}));
@@ -76,7 +76,7 @@ TEST(Assembly, LineStripConsecutivePairs) {
   EXPECT_TRUE(run(Topology::LineStrip, {4}).empty());
 }
 
-// GL 4.6 §10.1.2: a loop adds a final segment from the last vertex back to the first; in
+// GL 4.6 §10.1 (line loops): a loop adds a final segment from the last vertex back to the first; in
 // table 13.2 the closing segment's provoking vertex is vertex 1, i.e. its second vertex.
 TEST(Assembly, LineLoopAddsClosingSegment) {
   const auto p = run(Topology::LineLoop, {4, 8, 2, 6});
@@ -86,7 +86,7 @@ TEST(Assembly, LineLoopAddsClosingSegment) {
   EXPECT_TRUE(run(Topology::LineLoop, {1}).empty());
 }
 
-// GL 4.6 §10.1.6: vertices 3i-2, 3i-1, 3i; an incomplete trailing triangle is dropped.
+// GL 4.6 §10.1 (separate triangles): vertices 3i-2, 3i-1, 3i; an incomplete trailing triangle is dropped.
 TEST(Assembly, TrianglesDropIncompleteTrailing) {
   const auto p = run(Topology::Triangles, iota_ids(8));
   EXPECT_EQ(ids_of(p), (std::vector<Ids>{{0, 1, 2}, {3, 4, 5}}));
@@ -94,7 +94,7 @@ TEST(Assembly, TrianglesDropIncompleteTrailing) {
   EXPECT_TRUE(run(Topology::Triangles, {0, 1}).empty());
 }
 
-// GL 4.6 §10.1.5 / §11.3.1: triangle i of a strip is (i, i+1, i+2) for even i and
+// GL 4.6 §10.1 (triangle strips) and §11.3: triangle i of a strip is (i, i+1, i+2) for even i and
 // (i+1, i, i+2) for odd i; vertex i+2 provokes (table 13.2).
 TEST(Assembly, TriangleStripSwapsOddTriangles) {
   const auto p = run(Topology::TriangleStrip, {10, 11, 12, 13, 14, 15});
@@ -121,7 +121,7 @@ TEST(Assembly, TriangleStripKeepsWindingOnZigZag) {
   }
 }
 
-// GL 4.6 §10.1.7: triangle i is (v0, v_{i+1}, v_{i+2}); v_{i+2} provokes (table 13.2).
+// GL 4.6 §10.1 (triangle fans): triangle i is (v0, v_{i+1}, v_{i+2}); v_{i+2} provokes (table 13.2).
 TEST(Assembly, TriangleFanSharesFirstVertex) {
   const auto p = run(Topology::TriangleFan, {7, 1, 2, 3, 4});
   EXPECT_EQ(ids_of(p), (std::vector<Ids>{{7, 1, 2}, {7, 2, 3}, {7, 3, 4}}));
@@ -133,7 +133,7 @@ TEST(Assembly, TriangleFanSharesFirstVertex) {
   for (const auto& t : f) EXPECT_GT(area2(pos[t.v[0]], pos[t.v[1]], pos[t.v[2]]), 0.0);
 }
 
-// GL 4.6 §10.1.11: (a0, v0, v1, a1) per 4 vertices; the line is v0-v1 and v1 (position 2)
+// GL 4.6 §10.1 (lines with adjacency): (a0, v0, v1, a1) per 4 vertices; the line is v0-v1 and v1 (position 2)
 // provokes. Incomplete groups are dropped.
 TEST(Assembly, LinesAdjacencyGroupsOfFour) {
   const auto p = run(Topology::LinesAdjacency, iota_ids(11));
@@ -141,7 +141,7 @@ TEST(Assembly, LinesAdjacencyGroupsOfFour) {
   EXPECT_EQ(provoking_of(p), (std::vector<int>{2, 2}));
 }
 
-// GL 4.6 §10.1.12: segment i uses vertices i..i+3, the line being i+1 - i+2.
+// GL 4.6 §10.1 (line strips with adjacency): segment i uses vertices i..i+3, the line being i+1 - i+2.
 TEST(Assembly, LineStripAdjacencySlidingWindow) {
   const auto p = run(Topology::LineStripAdjacency, {9, 8, 7, 6, 5, 4});
   EXPECT_EQ(ids_of(p), (std::vector<Ids>{{9, 8, 7, 6}, {8, 7, 6, 5}, {7, 6, 5, 4}}));
@@ -149,7 +149,7 @@ TEST(Assembly, LineStripAdjacencySlidingWindow) {
   EXPECT_TRUE(run(Topology::LineStripAdjacency, {0, 1, 2}).empty());
 }
 
-// GL 4.6 §10.1.13: (v0, a01, v1, a12, v2, a20) per 6 vertices; v2 (position 4) provokes.
+// GL 4.6 §10.1 (triangles with adjacency): (v0, a01, v1, a12, v2, a20) per 6 vertices; v2 (position 4) provokes.
 // The report's layout: triangle vertices 0, 1, 2 with neighbours 3, 4, 5 -> (0,3,1,4,2,5).
 TEST(Assembly, TrianglesAdjacencyReportLayout) {
   const auto p = run(Topology::TrianglesAdjacency, {0, 3, 1, 4, 2, 5, 6, 9, 7, 10, 8, 11, 12, 13, 14, 15, 16});
@@ -158,7 +158,7 @@ TEST(Assembly, TrianglesAdjacencyReportLayout) {
   EXPECT_EQ(strip_adjacency(p[0], Topology::TrianglesAdjacency).v[2], 2u);
 }
 
-// GL 4.6 §10.1.14, table 10.1, written out by hand with 1-based vertex numbers and then
+// GL 4.6 §10.1 (triangle strips with adjacency), table 10.1, written out by hand with 1-based vertex numbers and then
 // converted to 0-based ids. The geometry stage sees (1st, adj12, 2nd, adj23, 3rd, adj31).
 //   only:        1 3 5 | 2 6 4
 //   first:       1 3 5 | 2 7 4
@@ -202,7 +202,7 @@ TEST(Assembly, TriangleStripAdjacencyTwelveVertices) {
   EXPECT_EQ(provoking_of(p), (std::vector<int>{4, 4, 4, 4}));
 }
 
-// An odd vertex count ignores the last vertex; fewer than 6 make nothing (GL 4.6 §10.1.14).
+// An odd vertex count ignores the last vertex; fewer than 6 make nothing (GL 4.6 §10.1).
 TEST(Assembly, TriangleStripAdjacencyOddAndShortCounts) {
   EXPECT_TRUE(assemble_arrays(Topology::TriangleStripAdjacency, 0, 5).empty());
   EXPECT_EQ(ids_of(assemble_arrays(Topology::TriangleStripAdjacency, 0, 7)),
@@ -282,7 +282,7 @@ TEST(Assembly, TriangleStripAdjacencyMatchesMeshNeighbours) {
   }
 }
 
-// GL 4.6 §10.1.11-14: without a geometry shader the adjacent vertices are dropped.
+// GL 4.6 §10.1 (the adjacency topologies): without a geometry shader the adjacent vertices are dropped.
 TEST(Assembly, StripAdjacencyDropsAdjacentVertices) {
   Primitive la;
   la.v = {20, 21, 22, 23, 0, 0};
@@ -314,7 +314,7 @@ TEST(Assembly, ArraysStartAtFirst) {
   EXPECT_TRUE(assemble_arrays(Topology::Triangles, 0, 0).empty());
 }
 
-// GL 4.6 §10.3.6: the restart index ends the current strip / fan / loop and starts a new
+// GL 4.6 §10.3 (primitive restart): the restart index ends the current strip / fan / loop and starts a new
 // one; it is never a vertex, and the new piece restarts the odd/even alternation.
 TEST(Assembly, RestartSplitsStripsFansAndLoops) {
   constexpr std::uint32_t R = 99;

@@ -698,8 +698,8 @@ TEST(ClipSharedEdge, AcrossNearPlane) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Depth clamp (GL 4.6 §13.7 and §15.2.? : GL_DEPTH_CLAMP disables the near and far planes and
-// clamps the fragment's window depth to [min(n, f), max(n, f)]).
+// Depth clamp (GL 4.6 §13.7, depth clamping): GL_DEPTH_CLAMP disables the near and far
+// planes and clamps the fragment's window depth to [min(n, f), max(n, f)].
 
 namespace {
 Framebuffer draw_depth(const std::vector<glm::vec4>& tris, bool clamp, float n, float f, DrawStats* stats = nullptr) {

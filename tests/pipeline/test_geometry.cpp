@@ -133,7 +133,7 @@ struct PassTriangleGS {
 
 // GL 4.6 §11.3.4: EmitVertex appends to the current strip, EndPrimitive closes it; the
 // invocation's end closes the last one. A triangle strip of n vertices is n - 2 triangles,
-// odd ones with their first two vertices swapped (GL 4.6 §10.1.5).
+// odd ones with their first two vertices swapped (GL 4.6 §10.1, triangle strips).
 TEST(GeometryStage, StripsDecomposeIntoTriangles) {
   ScriptGS<GeometryOutput::TriangleStrip, 64> gs;
   gs.lengths = {3, 2, 4, 5};
@@ -171,7 +171,7 @@ TEST(GeometryStage, LineStripsAndPoints) {
   EXPECT_EQ(prim_ids(p), (std::vector<std::vector<int>>{{0}, {1}, {2}}));
 }
 
-// layout(max_vertices = N): emits past N have no effect (GL 4.6 §11.3.4.1 leaves them
+// layout(max_vertices = N): emits past N have no effect (GL 4.6 §11.3.4 leaves them
 // undefined); they are counted in `dropped`, and a strip started only past the limit is
 // not a strip.
 TEST(GeometryStage, MaxVerticesDropsExtraEmits) {
@@ -396,7 +396,7 @@ TEST(GeometryDraw, OutputTypeChangesVaryings) {
   EXPECT_EQ(rec.post_geometry[0].vertices[0].floats[6], 0.75f);
 }
 
-// Triangles with adjacency (GL 4.6 §10.1.13): the shader receives (v0, a01, v1, a12, v2,
+// Triangles with adjacency (GL 4.6 §10.1): the shader receives (v0, a01, v1, a12, v2,
 // a20). The mesh is the report's layout: triangle 0, 1, 2 with neighbours 3, 4, 5 and index
 // buffer (0, 3, 1, 4, 2, 5). Each adjacent vertex must lie across its edge.
 namespace {
