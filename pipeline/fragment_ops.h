@@ -12,6 +12,14 @@
 #include "pipeline/framebuffer.h"
 #include "pipeline/state.h"
 
+// The per-fragment functions below run once per fragment: force them inline (GCC and Clang
+// otherwise keep depth_stencil_test and write_color out of line in large draw loops).
+#if defined(__GNUC__)
+#define PENUMBRA_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define PENUMBRA_HOT_INLINE inline
+#endif
+
 namespace penumbra {
 
 template <class T>
@@ -55,7 +63,7 @@ enum class TestOutcome : std::uint8_t { StencilFail, DepthFail, Pass };
 // Stencil then depth test for one fragment (GL 4.6 §17.3.5-6), with their buffer updates.
 // `depth` must already be clamped and finite. With the stencil test disabled the stencil
 // buffer is left alone; with the depth test disabled the depth buffer is not written.
-inline TestOutcome depth_stencil_test(Framebuffer& fb, const DrawState& st, int x, int y, float depth,
+PENUMBRA_HOT_INLINE TestOutcome depth_stencil_test(Framebuffer& fb, const DrawState& st, int x, int y, float depth,
                                       bool front_facing) {
   const bool stencil_on = st.stencil.test && fb.has_stencil();
   const bool depth_on = st.depth.test && fb.has_depth();
@@ -135,7 +143,7 @@ inline glm::vec4 blend(const BlendState& b, glm::vec4 s, glm::vec4 d, glm::vec4 
 
 // Blends (where enabled) and writes one colour output to target t under its write mask.
 // Returns true when a NaN / Inf value had to be sanitized (contract 3).
-inline bool write_color(Framebuffer& fb, const DrawState& st, int t, int x, int y, glm::vec4 c) {
+PENUMBRA_HOT_INLINE bool write_color(Framebuffer& fb, const DrawState& st, int t, int x, int y, glm::vec4 c) {
   ColorTarget& ct = fb.color(t);
   const ColorMask m = st.color_mask[t];
   if (!m.any()) return false;
@@ -146,7 +154,7 @@ inline bool write_color(Framebuffer& fb, const DrawState& st, int t, int x, int 
 // Final fragment depth: clamped to [0, 1] for the D32F buffer (GL 4.6 §13.8: depth values
 // are clamped to the depth range), or to [min(n,f), max(n,f)] under depth clamp. NaN
 // depth is reported as false: the fragment is dropped, not written.
-inline bool finalize_depth(float& z, const DrawState& st) {
+PENUMBRA_HOT_INLINE bool finalize_depth(float& z, const DrawState& st) {
   if (std::isnan(z)) return false;
   float lo = 0.0f, hi = 1.0f;
   if (st.raster.depth_clamp) {

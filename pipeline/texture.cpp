@@ -85,15 +85,21 @@ void Texture2D::set(int x, int y, glm::vec4 v) {
 }
 
 Texture2D Texture2D::from_depth(const Framebuffer& fb) {
+  Texture2D tex(TextureFormat::Depth32F, 1, 1);
+  tex.copy_depth(fb);
+  return tex;
+}
+
+void Texture2D::copy_depth(const Framebuffer& fb) {
   if (!fb.has_depth())
     throw std::invalid_argument("Texture2D::from_depth: the " + std::to_string(fb.width()) + "x" +
                                 std::to_string(fb.height()) + " framebuffer has no depth buffer");
-  Texture2D tex(TextureFormat::Depth32F, fb.width(), fb.height());
+  if (format_ != TextureFormat::Depth32F || width_ != fb.width() || height_ != fb.height())
+    *this = Texture2D(TextureFormat::Depth32F, fb.width(), fb.height());
   // Same row order (row 0 = bottom) on both sides, so this is a straight copy; sanitize
   // anyway so a texture never holds NaN even if a buffer was poked directly.
   const std::vector<float>& src = fb.depth_data();
-  for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = sanitize(src[i]);
-  return tex;
+  for (std::size_t i = 0; i < src.size(); ++i) data_[i] = sanitize(src[i]);
 }
 
 Texture2D Texture2D::from_color(const ColorTarget& target) {

@@ -62,6 +62,9 @@ class Texture2D {
   // A Depth32F copy of the framebuffer's depth buffer (the shadow-map "render to depth
   // texture" step). Throws std::invalid_argument when the framebuffer has no depth buffer.
   static Texture2D from_depth(const Framebuffer& fb);
+  // The same into this texture, reusing its storage when the size already matches (a shadow
+  // map re-rendered every frame allocates once).
+  void copy_depth(const Framebuffer& fb);
   // A copy of a colour target in the matching format (RGBA8, RGBA32F or R32F).
   static Texture2D from_color(const ColorTarget& target);
 

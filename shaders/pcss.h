@@ -100,11 +100,10 @@ struct PcssShadow {
     int F = std::max(1, filter_grid);
     if (adaptive) F = std::clamp(static_cast<int>(std::ceil(filter_w / texel)), 2, F);
     const int ftaps = poisson ? std::min(F * F, 64) : F * F;
-    const Sampler s = shadow_sampler(Filter::Linear);
     float lit = 0.0f;
     for (int k = 0; k < ftaps; ++k) {
       const glm::vec2 off = tap(k, F, filter_w, cs, sn);
-      lit += texture_compare(*map, s, glm::vec3(sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off)));
+      lit += compare_linear(*map, sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off));
     }
     return lit / static_cast<float>(ftaps);
   }

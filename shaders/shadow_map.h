@@ -108,12 +108,52 @@ inline Sampler shadow_sampler(Filter f) {
   return s;
 }
 
+// Inline fast paths of texture_compare for what every shadow lookup here uses: a Depth32F
+// map, ClampToBorder with border depth 1 (outside the map: no occluder), CompareFunc::LEqual.
+// They follow the sampler's pinned rule (sampler.h) step by step in the same float
+// operations and order, so they return exactly what texture_compare(map, shadow_sampler(f),
+// ...) returns; test_shadow_map checks that on random coordinates.
+inline float shadow_scaled_coord(float c, int size) {
+  if (c != c) c = 0.0f;
+  return std::clamp(c * static_cast<float>(size), -16777216.0f, 16777216.0f);
+}
+inline bool shadow_texel_lit(const Texture2D& m, int x, int y, float ref) {
+  if (x < 0 || y < 0 || x >= m.width() || y >= m.height()) return true;  // border depth 1 >= ref
+  const float d = m.data()[m.index(x, y)];
+  return ref <= std::clamp(d, 0.0f, 1.0f);
+}
+inline float shadow_ref(float ref) { return ref != ref ? 0.0f : std::clamp(ref, 0.0f, 1.0f); }
+
+inline float compare_nearest(const Texture2D& m, glm::vec2 uv, float ref) {
+  ref = shadow_ref(ref);
+  const int x = static_cast<int>(std::floor(shadow_scaled_coord(uv.x, m.width())));
+  const int y = static_cast<int>(std::floor(shadow_scaled_coord(uv.y, m.height())));
+  return shadow_texel_lit(m, x, y, ref) ? 1.0f : 0.0f;
+}
+
+inline float compare_linear(const Texture2D& m, glm::vec2 uv, float ref) {
+  ref = shadow_ref(ref);
+  constexpr float kScale = 256.0f, kInv = 1.0f / 256.0f, kMaxFrac = 255.0f / 256.0f;
+  const float u = shadow_scaled_coord(uv.x, m.width()) - 0.5f;
+  const float v = shadow_scaled_coord(uv.y, m.height()) - 0.5f;
+  const float fu = std::floor(u), fv = std::floor(v);
+  const int i0 = static_cast<int>(fu), j0 = static_cast<int>(fv);
+  const float a = std::min(std::floor((u - fu) * kScale) * kInv, kMaxFrac);
+  const float b = std::min(std::floor((v - fv) * kScale) * kInv, kMaxFrac);
+  float sum = 0.0f;
+  if (shadow_texel_lit(m, i0, j0, ref)) sum += (1.0f - a) * (1.0f - b);
+  if (shadow_texel_lit(m, i0 + 1, j0, ref)) sum += a * (1.0f - b);
+  if (shadow_texel_lit(m, i0, j0 + 1, ref)) sum += (1.0f - a) * b;
+  if (shadow_texel_lit(m, i0 + 1, j0 + 1, ref)) sum += a * b;
+  return sum;
+}
+
 // One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.
 struct HardShadow {
   const Texture2D* map = nullptr;
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
-    return texture_compare(*map, shadow_sampler(Filter::Nearest), glm::vec3(sc.uv, sc.ref));
+    return compare_nearest(*map, sc.uv, sc.ref);
   }
 };
 
@@ -123,7 +163,7 @@ struct BilinearShadow {
   const Texture2D* map = nullptr;
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
-    return texture_compare(*map, shadow_sampler(Filter::Linear), glm::vec3(sc.uv, sc.ref));
+    return compare_linear(*map, sc.uv, sc.ref);
   }
 };
 
@@ -133,17 +173,33 @@ struct PcfShadow {
   const Texture2D* map = nullptr;
   int n = 3;
   bool bilinear = false;
+  // Tap (i, j) sits at uv + ((i, j) - (n-1)/2) texels. With nearest taps that is texel
+  // floor(u W - (n-1)/2) + i exactly when (n-1)/2 is whole, so one floor per fragment finds
+  // every tap (for even n the taps straddle texel centres: the same floor of u W - (n-1)/2).
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
-    const Sampler s = shadow_sampler(bilinear ? Filter::Linear : Filter::Nearest);
-    const glm::vec2 texel(1.0f / static_cast<float>(map->width()), 1.0f / static_cast<float>(map->height()));
+    const int W = map->width(), H = map->height();
+    const glm::vec2 texel(1.0f / static_cast<float>(W), 1.0f / static_cast<float>(H));
     const float half = 0.5f * static_cast<float>(n - 1);
     float sum = 0.0f;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const glm::vec2 off = (glm::vec2(static_cast<float>(i), static_cast<float>(j)) - half) * texel;
-        sum += texture_compare(*map, s, glm::vec3(sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off)));
+    if (!bilinear) {
+      const int x0 = static_cast<int>(std::floor(shadow_scaled_coord(sc.uv.x, W) - half));
+      const int y0 = static_cast<int>(std::floor(shadow_scaled_coord(sc.uv.y, H) - half));
+      for (int j = 0; j < n; ++j) {
+        const float oy = (static_cast<float>(j) - half) * texel.y;
+        for (int i = 0; i < n; ++i) {
+          const float ox = (static_cast<float>(i) - half) * texel.x;
+          const float ref = shadow_ref(sc.ref + sc.dref_duv.x * ox + sc.dref_duv.y * oy);
+          if (shadow_texel_lit(*map, x0 + i, y0 + j, ref)) sum += 1.0f;
+        }
       }
+    } else {
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const glm::vec2 off = (glm::vec2(static_cast<float>(i), static_cast<float>(j)) - half) * texel;
+          sum += compare_linear(*map, sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off));
+        }
+    }
     return sum / static_cast<float>(n * n);
   }
 };

@@ -88,7 +88,7 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     if (!obj.casts_shadow) continue;
     p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
   }
-  map_ = Texture2D::from_depth(depth_fb_);
+  map_.copy_depth(depth_fb_);
 }
 
 bool ShadowMapTechnique::needs_cube(const scene::Light& l, const scene::Bounds& casters) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -258,4 +259,25 @@ TEST(ShadowMap, CubeMapShadowsEveryDirection) {
     EXPECT_EQ(cs(4.0f * a), 0.0f);
     EXPECT_EQ(cs(4.0f * a + 1.5f * glm::vec3(a.y + a.z, a.z + a.x, a.x + a.y)), 1.0f);
   }
+}
+
+TEST(ShadowMap, FastComparesEqualTheSampler) {
+  // compare_nearest / compare_linear are inline copies of the sampler's rule for shadow maps.
+  Texture2D m(TextureFormat::Depth32F, 37, 23);
+  for (int y = 0; y < 23; ++y)
+    for (int x = 0; x < 37; ++x) m.set(x, y, glm::vec4(shaders::random01(7, static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y)), 0, 0, 0));
+  int n = 0;
+  for (std::uint32_t i = 0; i < 20000; ++i) {
+    const glm::vec2 uv(shaders::random01(1, i) * 1.4f - 0.2f, shaders::random01(2, i) * 1.4f - 0.2f);
+    const float ref = shaders::random01(3, i) * 1.2f - 0.1f;
+    ASSERT_EQ(shaders::compare_nearest(m, uv, ref), texture_compare(m, shaders::shadow_sampler(Filter::Nearest), glm::vec3(uv, ref))) << i;
+    ASSERT_EQ(shaders::compare_linear(m, uv, ref), texture_compare(m, shaders::shadow_sampler(Filter::Linear), glm::vec3(uv, ref))) << i;
+    ++n;
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  for (glm::vec3 q : {glm::vec3(nan, 0.5f, 0.5f), glm::vec3(inf, -inf, 0.5f), glm::vec3(0.5f, 0.5f, nan)}) {
+    EXPECT_EQ(shaders::compare_linear(m, glm::vec2(q), q.z), texture_compare(m, shaders::shadow_sampler(Filter::Linear), q));
+    EXPECT_EQ(shaders::compare_nearest(m, glm::vec2(q), q.z), texture_compare(m, shaders::shadow_sampler(Filter::Nearest), q));
+  }
+  EXPECT_EQ(n, 20000);
 }
