@@ -68,8 +68,8 @@ float in_stratum(double lo, double hi, double t) {
 
 // cos and sin on [-pi/4, pi/4] by their Taylor polynomials to x^10 and x^9 (truncation below
 // 2e-9, under float rounding). Only + and * (and -ffp-contract=off), so the emitter points are
-// the same bits with every C library, unlike std::cos / std::sin; and cheaper, which matters
-// at one call per ground-truth ray.
+// the same bits with every C library, unlike std::cos / std::sin (whose last bit may differ
+// between libm versions).
 float cos_quarter(float x) {
   const float x2 = x * x;
   return 1.0f + x2 * (-1.0f / 2.0f + x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f + x2 * (-1.0f / 3628800.0f)))));

@@ -9,14 +9,17 @@
 // use, so their difference is only rasterization and bias).
 //
 // Noise. For N independent samples the standard error is sqrt(V(1-V)/N) <= 0.5/sqrt(N):
-// 0.0156 at the default N = 1024. The jittered grid (N square) never does worse than
-// independent samples (stratified sampling with equal strata, for any visibility function)
-// and far better across a penumbra: a straight occluder edge over a rect light crosses at
-// most 2 sqrt(N) - 1 of the N strata, so sigma <= sqrt(2 sqrt(N) - 1) / (2N) = 0.0039 at
-// N = 1024. noise_sigma() returns the bound 0.5/sqrt(N). The errors the ground truth is
-// there to measure are penumbra-sized (PCSS, wedges: 0.05 .. 0.5 in the penumbra), so 1024
-// samples (the report's own reference, 2.3.3) keeps the noise at least 3x under the smallest
-// of them even in the worst case, and ~13x at a straight edge.
+// 0.0156 at the default N = 1024. noise_sigma() returns that bound. The jittered grid (N
+// square; Cranley-Patterson-rotated or not) never does worse than independent samples
+// (stratified sampling with equal strata, for any visibility function) and far better across
+// a penumbra: a straight occluder edge over a rect light is a straight line in u, which meets
+// at most 2 sqrt(N) + 3 of the N (shifted) strata, so sigma <= sqrt(2 sqrt(N) + 3) / (2N) =
+// 0.0040 at N = 1024. Measured over 400 rotations at straight edges, rect and disk lights,
+// V = 0.5 .. 0.9: sigma = 0.0068 (N = 256), 0.0031 .. 0.0034 (N = 1024), 0.0011 (N = 4096).
+// The errors the ground truth is there to measure are penumbra-sized (PCSS, wedges: 0.05 ..
+// 0.5 in the penumbra), so 1024 samples (the report's own reference, 2.3.3) keep the noise
+// over 3x under the smallest of them even at the worst-case bound and ~15x in practice; the
+// threshold fraction frac_over_001 (error_metrics.h) is the one figure noise can still touch.
 //
 // Pixels. Each pixel's point is reconstructed from the camera depth buffer at the pixel
 // centre, window depth d in [0, 1] (glDepthRange(0, 1), the whole framebuffer as viewport):
@@ -31,7 +34,7 @@
 // different surfaces - n is the unit vector towards the camera). The first term covers float
 // rounding of world positions (2^-13 relative, ~800 ulps), the second the depth buffer's
 // quantization at that pixel; light leaking at contacts is bounded by eps (1e-3 units in a
-// scene of size 10, under a twentieth of a pixel at 640x480). Shadow rays run over
+// scene of size 10, under a tenth of a pixel at 640x480 and 10 units). Shadow rays run over
 // t in [0, 1 - 1e-5] of origin -> emitter point, so geometry behind the emitter is ignored.
 //
 // Occluders. Every object occludes by default, casters or not: a receiver is opaque too (a

@@ -182,29 +182,38 @@ TEST(GroundTruth, RectLightBehindStraightEdge) {
 
 // A spherical light (the disk perpendicular to p - centre) behind the same edges: the
 // circular-segment formula within 4 noise_sigma at every point, mean error under one sigma.
+// The second light sits 2 units to the side, so the disk is tilted by up to 45 degrees about
+// the edge's direction and a disk of the wrong orientation would be caught.
 TEST(GroundTruth, DiskLightBehindStraightEdge) {
   const int n = 1024;
-  for (double theta : {0.0, 120.0 * kPi / 180.0}) {
-    const glm::vec2 n2 = edge_normal(theta);
-    const GroundTruth gt(edge_scene(n2));
-    const AreaLight L = disk_light();
-    const glm::vec3 along(-n2.y, 0.0f, n2.x), across(n2.x, 0.0f, n2.y);
-    double sum_err = 0.0;
-    int count = 0;
-    for (int i = -14; i <= 14; ++i)
-      for (float a : {-2.0f, 0.0f, 1.5f}) {
-        const glm::vec3 p = (0.03f * static_cast<float>(i)) * across + a * along;
-        const double expected = analytic_visibility(L, glm::dvec3(p), n2);
-        const glm::vec2 rot = cranley_patterson_offset(3, static_cast<std::uint32_t>(i + 20), static_cast<std::uint32_t>(a + 5));
-        const float v = gt.visibility_at(p, glm::vec3(0, 1, 0), L, n, 3, rot);
-        EXPECT_NEAR(v, expected, 4.0 * noise_sigma(n)) << "theta " << theta << " i " << i << " a " << a;
-        sum_err += std::fabs(v - expected);
-        ++count;
-      }
-    EXPECT_LT(sum_err / count, noise_sigma(n));
-    EXPECT_EQ(gt.visibility_at(1.0f * across, glm::vec3(0, 1, 0), L, n, 3), 1.0f);
-    EXPECT_EQ(gt.visibility_at(-1.0f * across, glm::vec3(0, 1, 0), L, n, 3), 0.0f);
-  }
+  for (double theta : {0.0, 120.0 * kPi / 180.0})
+    for (const glm::vec3 centre : {glm::vec3(0.0f, kLightHeight, 0.0f), glm::vec3(2.0f, kLightHeight, 0.5f)}) {
+      const glm::vec2 n2 = edge_normal(theta);
+      const GroundTruth gt(edge_scene(n2));
+      AreaLight L = disk_light();
+      L.centre = centre;
+      const glm::vec3 along(-n2.y, 0.0f, n2.x), across(n2.x, 0.0f, n2.y);
+      // The umbra boundary of the light's centre on the floor: across = -(c . across) / 2.
+      const float boundary = -0.5f * glm::dot(centre, across);
+      double sum_err = 0.0;
+      int count = 0, penumbra = 0;
+      for (int i = -14; i <= 14; ++i)
+        for (float a : {-2.0f, 0.0f, 1.5f}) {
+          const glm::vec3 p = (boundary + 0.03f * static_cast<float>(i)) * across + a * along;
+          const double expected = analytic_visibility(L, glm::dvec3(p), n2);
+          const glm::vec2 rot =
+              cranley_patterson_offset(3, static_cast<std::uint32_t>(i + 20), static_cast<std::uint32_t>(a + 5));
+          const float v = gt.visibility_at(p, glm::vec3(0, 1, 0), L, n, 3, rot);
+          EXPECT_NEAR(v, expected, 4.0 * noise_sigma(n)) << "theta " << theta << " i " << i << " a " << a;
+          sum_err += std::fabs(v - expected);
+          ++count;
+          penumbra += expected > 0.05 && expected < 0.95 ? 1 : 0;
+        }
+      EXPECT_GE(penumbra, 20);
+      EXPECT_LT(sum_err / count, noise_sigma(n) / 2.0);
+      EXPECT_EQ(gt.visibility_at((boundary + 1.0f) * across, glm::vec3(0, 1, 0), L, n, 3), 1.0f);
+      EXPECT_EQ(gt.visibility_at((boundary - 1.0f) * across, glm::vec3(0, 1, 0), L, n, 3), 0.0f);
+    }
 }
 
 // The estimate is unbiased and its spread over Cranley-Patterson rotations stays under the
@@ -301,7 +310,8 @@ TEST(GroundTruth, ImageFromDepthBuffer) {
     ASSERT_EQ(img.width, w);
     ASSERT_EQ(img.height, h);
     ASSERT_EQ(img.visibility.size(), static_cast<std::size_t>(w * h));
-    int background = 0, top = 0, floor = 0, exact = 0;
+    int background = 0, top = 0, floor = 0, exact = 0, penumbra = 0;
+    double penumbra_err = 0.0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
@@ -323,6 +333,10 @@ TEST(GroundTruth, ImageFromDepthBuffer) {
         } else if (std::fabs(p.y) < 0.01f && std::fabs(p.x) < 5.0f && std::fabs(p.z) < 5.0f) {
           const double expected = analytic_visibility(L, glm::dvec3(p), n2);
           EXPECT_NEAR(v, expected, 4.0 * noise_sigma(n)) << x << "," << y;
+          if (expected > 0.0 && expected < 1.0) {
+            penumbra_err += std::fabs(v - expected);
+            ++penumbra;
+          }
           const glm::vec3 across(n2.x, 0.0f, n2.y);
           const double e0 = analytic_visibility(L, glm::dvec3(p - 0.02f * across), n2);
           const double e1 = analytic_visibility(L, glm::dvec3(p + 0.02f * across), n2);
@@ -337,6 +351,10 @@ TEST(GroundTruth, ImageFromDepthBuffer) {
     EXPECT_GT(top, 200);
     EXPECT_GT(floor, 2000);
     EXPECT_GT(exact, 1500);
+    // Averaged over the penumbra the error is far under one sigma: the points are the right
+    // points (half a pixel off would show as ~0.05 here).
+    EXPECT_GT(penumbra, 100);
+    EXPECT_LT(penumbra_err / penumbra, noise_sigma(n) / 3.0) << penumbra_err / penumbra;
   }
 }
 
@@ -433,8 +451,7 @@ TEST(GroundTruth, DISABLED_FullFrameTiming) {
   const auto t0 = std::chrono::steady_clock::now();
   const GroundTruth gt(s);
   const auto t1 = std::chrono::steady_clock::now();
-  AreaLight L = area_light_from(s.light);
-  if (getenv("GTRECT")) { L.shape = LightShape::Rect; }
+  const AreaLight L = area_light_from(s.light);
   const std::clock_t c0 = std::clock();
   const VisibilityImage img = gt.visibility(r.fb, r.cam, L);
   const std::clock_t c1 = std::clock();
