@@ -1,0 +1,118 @@
+// The bench: timing (median of several frames after a warm-up) and error against the truth.
+#include "app/bench_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "shadows/area_light.h"
+#include "shadows/ground_truth.h"
+#include "shadows/shadow_map.h"
+#include "shadows/shadow_volume.h"
+
+namespace penumbra::app {
+
+shadows::CameraMatrices technique_camera(const std::string& algo, const scene::Camera& c, int w, int h) {
+  const bool infinite = algo.rfind("sv-", 0) == 0 || algo == "accum" || algo == "wedges";
+  return infinite ? shadows::camera_matrices_infinite(c, w, h) : shadows::camera_matrices(c, w, h);
+}
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+}  // namespace
+
+BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
+  BenchRow row;
+  row.config = cfg;
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  Pipeline p(PipelineOptions{.threads = cfg.threads});
+  Framebuffer fb = shadows::make_frame_buffer(cfg.width, cfg.height);
+  shadows::FrameOptions fo;
+  fo.width = cfg.width;
+  fo.height = cfg.height;
+  std::vector<double> totals;
+  std::vector<std::vector<double>> passes;
+  std::vector<std::string> names;
+  for (int f = -1; f < std::max(1, cfg.frames); ++f) {
+    shadows::PassTimes t;
+    FrameStats st;
+    const auto t0 = std::chrono::steady_clock::now();
+    render_algorithm(p, fb, ps, sc, cfg.algo, fo, t, st);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (f < 0) continue;  // warm-up: caches, allocations
+    totals.push_back(ms);
+    if (passes.empty()) {
+      for (const auto& [n, v] : t.ms) names.push_back(n);
+      passes.resize(names.size());
+    }
+    for (std::size_t i = 0; i < t.ms.size() && i < passes.size(); ++i) passes[i].push_back(t.ms[i].second);
+    row.stats = st;
+  }
+  row.median_ms = median(totals);
+  row.min_ms = *std::min_element(totals.begin(), totals.end());
+  row.max_ms = *std::max_element(totals.begin(), totals.end());
+  for (std::size_t i = 0; i < names.size(); ++i) row.pass_median_ms.emplace_back(names[i], median(passes[i]));
+  if (cfg.truth) {
+    const shadows::GroundTruth gt(ps);
+    const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
+    const shadows::CameraMatrices cam = technique_camera(cfg.algo.algo, sc.camera, cfg.width, cfg.height);
+    shadows::TraceOptions to;
+    to.threads = cfg.threads;
+    const shadows::VisibilityImage truth = gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.seed, to);
+    const auto mask = shadows::receiver_mask(truth, true);
+    row.error = shadows::compare_visibility(fb.color(1).floats().data(), truth.visibility.data(), mask, cfg.width, cfg.height);
+  }
+  return row;
+}
+
+std::string to_json(const BenchRow& r) {
+  nlohmann::ordered_json j;
+  j["algo"] = r.config.algo.algo;
+  j["scene"] = r.config.scene_name;
+  j["res"] = std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
+  j["threads"] = r.config.threads;
+  j["frames"] = r.config.frames;
+  j["median_ms"] = r.median_ms;
+  j["min_ms"] = r.min_ms;
+  j["max_ms"] = r.max_ms;
+  for (const auto& [n, v] : r.pass_median_ms) j[n + "_median_ms"] = v;
+  for (const auto& [k, v] : r.stats.values) j[k] = v;
+  if (r.config.algo.algo == "shadowmap" || r.config.algo.algo == "pcf" || r.config.algo.algo == "pcss") j["shadow_res"] = r.config.algo.shadow_res;
+  if (r.config.algo.algo == "pcf") j["pcf"] = r.config.algo.pcf;
+  if (r.config.algo.algo == "pcss") { j["blocker_grid"] = r.config.algo.blocker_grid; j["filter_grid"] = r.config.algo.filter_grid; }
+  if (r.error) {
+    j["mae"] = r.error->mae;
+    j["rmse"] = r.error->rmse;
+    j["max_err"] = r.error->max_err;
+    j["p99"] = r.error->p99;
+    j["frac_over_005"] = r.error->frac_over_005;
+    j["frac_over_001"] = r.error->frac_over_001;
+    j["pixels"] = r.error->pixels;
+  }
+  return j.dump();
+}
+
+std::string csv_header() {
+  return "algo,scene,res,threads,shadow_res,pcf,blocker_grid,filter_grid,samples,extrude,median_ms,min_ms,max_ms,mae,rmse,max_err,p99,frac_over_005,frac_over_001";
+}
+
+std::string to_csv(const BenchRow& r) {
+  const AlgoArgs& a = r.config.algo;
+  std::ostringstream o;
+  o << a.algo << ',' << r.config.scene_name << ',' << r.config.width << 'x' << r.config.height << ',' << r.config.threads << ','
+    << a.shadow_res << ',' << a.pcf << ',' << a.blocker_grid << ',' << a.filter_grid << ',' << a.samples << ',' << a.extrude << ','
+    << r.median_ms << ',' << r.min_ms << ',' << r.max_ms;
+  if (r.error) o << ',' << r.error->mae << ',' << r.error->rmse << ',' << r.error->max_err << ',' << r.error->p99 << ','
+                 << r.error->frac_over_005 << ',' << r.error->frac_over_001;
+  else o << ",,,,,,";
+  return o.str();
+}
+
+}  // namespace penumbra::app

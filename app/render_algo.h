@@ -1,0 +1,54 @@
+// `penumbra render --algo ...`: the algorithm options of the command line and the one place
+// that turns them into a technique's settings and runs a frame (the bench uses it too).
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "pipeline/draw.h"
+#include "scene/scene.h"
+#include "shadows/frame.h"
+
+namespace penumbra::app {
+
+struct AlgoArgs {
+  std::string algo = "pcf";        // none|shadowmap|pcf|pcss|sv-zpass|sv-zfail|accum
+  int shadow_res = 2048;
+  int pcf = 3;
+  bool pcf_bilinear = false;
+  int blocker_grid = 6;
+  int filter_grid = 8;
+  bool poisson = false;
+  bool adaptive = false;
+  bool no_early_out = false;
+  float offset_factor = 1.5f;
+  float offset_units = 64.0f;
+  std::string shadow_projection = "auto";   // auto|frustum|cube
+  std::string extrude = "gs";               // cpu|gs
+  std::string sv_far = "infinite";          // infinite|clamp
+  int samples = 64;                         // accum
+  std::string accum_source = "volumes";     // volumes|maps
+  std::uint32_t seed = 1;
+};
+
+// Algorithm names `--algo` accepts.
+const std::vector<std::string>& algorithm_names();
+
+void add_algo_options(CLI::App* cmd, AlgoArgs& a);
+
+// Statistics beyond the pass times (silhouette edges, volume triangles, ...), as JSON keys.
+struct FrameStats {
+  std::vector<std::pair<std::string, double>> values;
+};
+
+// Renders one frame of `algo` into fb (made by shadows::make_frame_buffer).
+void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
+                      const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats);
+
+// One JSON line: {"algo":..,"total_ms":..,"<pass>_ms":.., <stats>}.
+std::string stats_json(const std::string& algo, const shadows::PassTimes& t, const FrameStats& s, const std::string& extra = "");
+
+}  // namespace penumbra::app
