@@ -117,6 +117,10 @@ struct PipelineOptions {
   bool early_tests = true;         // depth/stencil before the fragment shader where GL allows
   bool skip_empty_tiles = true;    // visit only tiles whose bin is non-empty
   bool skip_null_draws = true;     // no fragment work when colour, depth and stencil writes are all off
+  // Hierarchical rejection: a triangle is binned only to the 64x64 tiles and rasterized only in
+  // the 8x8 blocks whose pixel centres its edge functions can reach (exact: an edge function is
+  // linear, so over a rectangle of pixel centres its maximum is at a corner).
+  bool hierarchical_reject = true;
 };
 
 namespace detail {
@@ -480,12 +484,41 @@ struct FragmentStage {
   }
 };
 
+// True when no pixel centre of [x0, x1] x [y0, y1] can be inside the triangle: some edge is
+// negative (after the top-left bias) at all four corner centres.
+inline bool rect_outside_triangle(const TriangleSetup& s, int x0, int y0, int x1, int y1) {
+  const std::int64_t X0 = centre_fixed(x0), X1 = centre_fixed(x1), Y0 = centre_fixed(y0), Y1 = centre_fixed(y1);
+  for (int k = 0; k < 3; ++k) {
+    const std::int64_t mx = std::max(s.a[k] * X0, s.a[k] * X1) + std::max(s.b[k] * Y0, s.b[k] * Y1) + s.c[k] + s.bias[k];
+    if (mx < 0) return true;
+  }
+  return false;
+}
+
+// Rasterizes the triangle over the pixels [bx0, bx1] x [by0, by1] (inside its bounds).
 template <Varyings V, class FS>
-void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, FragmentStage<V, FS>& stage) {
+void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage);
+
+template <Varyings V, class FS>
+void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, FragmentStage<V, FS>& stage, bool hierarchical) {
   const TriangleSetup& s = t.s;
   const int bx0 = std::max(s.x0, tile.x), by0 = std::max(s.y0, tile.y);
   const int bx1 = std::min(s.x1, tile.x + tile.width - 1), by1 = std::min(s.y1, tile.y + tile.height - 1);
   if (bx0 > bx1 || by0 > by1) return;
+  if (!hierarchical) { raster_triangle_rect(t, bx0, by0, bx1, by1, stage); return; }
+  constexpr int kBlock = 8;   // even, so blocks hold whole 2x2 quads
+  for (int y = by0 & ~(kBlock - 1); y <= by1; y += kBlock)
+    for (int x = bx0 & ~(kBlock - 1); x <= bx1; x += kBlock) {
+      const int x0 = std::max(x, bx0), y0 = std::max(y, by0);
+      const int x1 = std::min(x + kBlock - 1, bx1), y1 = std::min(y + kBlock - 1, by1);
+      if (rect_outside_triangle(s, x0, y0, x1, y1)) continue;
+      raster_triangle_rect(t, x0, y0, x1, y1, stage);
+    }
+}
+
+template <Varyings V, class FS>
+void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage) {
+  const TriangleSetup& s = t.s;
   // Quads are aligned to even pixel coordinates (GL derivatives are per aligned 2x2 quad).
   const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
   constexpr std::int64_t P = kSubPixelScale;
@@ -768,7 +801,20 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   for (std::uint32_t c = 0; c < nchunks; ++c) {
     const auto& ch = chunks[c];
     if (kind == PrimitiveKind::Triangle)
-      for (std::uint32_t i = 0; i < ch.triangles.size(); ++i) { const auto& s = ch.triangles[i].s; bin(c, i, s.x0, s.y0, s.x1, s.y1); }
+      for (std::uint32_t i = 0; i < ch.triangles.size(); ++i) {
+        const auto& s = ch.triangles[i].s;
+        if (!options_.hierarchical_reject || (s.x1 / kTileSize == s.x0 / kTileSize && s.y1 / kTileSize == s.y0 / kTileSize)) {
+          bin(c, i, s.x0, s.y0, s.x1, s.y1);
+          continue;
+        }
+        for (int ty = s.y0 / kTileSize; ty <= s.y1 / kTileSize; ++ty)
+          for (int tx = s.x0 / kTileSize; tx <= s.x1 / kTileSize; ++tx) {
+            const int x0 = std::max(s.x0, tx * kTileSize), y0 = std::max(s.y0, ty * kTileSize);
+            const int x1 = std::min(s.x1, tx * kTileSize + kTileSize - 1), y1 = std::min(s.y1, ty * kTileSize + kTileSize - 1);
+            if (detail::rect_outside_triangle(s, x0, y0, x1, y1)) continue;
+            bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back({c, i});
+          }
+      }
     else if (kind == PrimitiveKind::Line)
       for (std::uint32_t i = 0; i < ch.lines.size(); ++i) { const auto& s = ch.lines[i].s; bin(c, i, s.x0, s.y0, s.x1, s.y1); }
     else
@@ -800,7 +846,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
     for (const detail::BinEntry& e : bins_[ti]) {
       const auto& ch = chunks[e.chunk];
-      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage);
+      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage, options_.hierarchical_reject);
       else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(ch.lines[e.index], tile, stage);
       else detail::raster_point_in_tile(ch.points[e.index], tile, st.raster.point_size, stage);
     }

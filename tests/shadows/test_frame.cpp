@@ -50,6 +50,7 @@ TEST(Frame, SkipsDoNotChangeTheImage) {
   off.early_tests = false;
   off.skip_empty_tiles = false;
   off.skip_null_draws = false;
+  off.hierarchical_reject = false;
   expect_same_buffers(render_default(200, 150, on), render_default(200, 150, off));
 }
 

@@ -182,3 +182,25 @@ TEST(ShadowVolume, StencilCountEqualsCrossingsOnRandomRays) {
   EXPECT_GT(checked, 500);
   EXPECT_GT(nonzero, 50);
 }
+
+TEST(ShadowVolume, HierarchicalRejectionLeavesStencilUnchanged) {
+  // Volume quads reaching infinity are long slivers: the case block and tile rejection is for.
+  const PreparedScene ps = prepare(scene::make_default_scene());
+  std::vector<std::uint8_t> ref;
+  for (bool on : {true, false}) {
+    Pipeline p(PipelineOptions{.threads = 2});
+    PipelineOptions o = p.options();
+    o.hierarchical_reject = on;
+    p.set_options(o);
+    Framebuffer fb = make_frame_buffer(200, 150);
+    FrameOptions fo;
+    fo.width = 200;
+    fo.height = 150;
+    PassTimes t;
+    ShadowVolumeTechnique tech;
+    const scene::Light lights[1] = {ps.light};
+    tech.render(p, fb, ps, lights, ShadowVolumeSettings{}, fo, t);
+    if (on) ref = fb.stencil_data();
+    else EXPECT_EQ(fb.stencil_data(), ref);
+  }
+}
