@@ -204,3 +204,73 @@ TEST(ShadowVolume, HierarchicalRejectionLeavesStencilUnchanged) {
     else EXPECT_EQ(fb.stencil_data(), ref);
   }
 }
+
+#include "scene/builtin.h"
+#include "shaders/shadow_map.h"
+#include "shadows/shadow_map.h"
+
+TEST(ShadowVolume, CpuEqualsGsOnBunnyFenceTorus) {
+  // Report 4.4: the geometry shader and the CPU find the same silhouettes and extrude the same
+  // quads, so the stencil masks agree bit for bit, for both counting methods.
+  for (const char* name : {"bunny", "fence", "torus"}) {
+    SCOPED_TRACE(name);
+    const PreparedScene ps = prepare(scene::make_builtin_scene(name));
+    for (auto counting : {VolumeCounting::ZFail, VolumeCounting::ZPass}) {
+      ShadowVolumeSettings cpu, gs;
+      cpu.counting = gs.counting = counting;
+      cpu.extrusion = Extrusion::Cpu;
+      gs.extrusion = Extrusion::Gs;
+      const SvFrame a = render_sv(ps, cpu, 160, 120), b = render_sv(ps, gs, 160, 120);
+      EXPECT_EQ(a.fb.stencil_data(), b.fb.stencil_data());
+      EXPECT_EQ(a.stats.silhouette_edges, b.stats.silhouette_edges);
+      EXPECT_GT(a.stats.silhouette_edges, 0u);
+    }
+    // With the camera outside every volume (the built-in views are), z-pass equals z-fail.
+    ShadowVolumeSettings zp, zf;
+    zp.counting = VolumeCounting::ZPass;
+    const SvFrame a = render_sv(ps, zp, 160, 120), b = render_sv(ps, zf, 160, 120);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < a.fb.stencil_data().size(); ++i)
+      differ += (a.fb.stencil_data()[i] == 0) != (b.fb.stencil_data()[i] == 0);
+    EXPECT_EQ(differ, 0u);
+  }
+}
+
+TEST(ShadowVolume, MaskAgreesWithHighResolutionShadowMap) {
+  // The hard-volume mask and an 8192² shadow map see the same shadow except within a pixel of
+  // shadow edges (where the map's texels and the bias decide differently).
+  const PreparedScene ps = prepare(scene::make_builtin_scene("bunny"));
+  const SvFrame sv = render_sv(ps, ShadowVolumeSettings{}, 160, 120);
+  Pipeline p(PipelineOptions{.threads = 2});
+  Framebuffer sm = make_frame_buffer(160, 120);
+  FrameOptions fo;
+  fo.width = 160;
+  fo.height = 120;
+  PassTimes t;
+  ShadowMapTechnique tech;
+  ShadowMapSettings cfg;
+  cfg.filter = ShadowFilter::Hard;
+  cfg.resolution = 8192;
+  cfg.projection = ShadowProjection::Frustum;
+  tech.render(p, sm, ps, cfg, fo, t);
+  const auto& a = sv.fb.color(1).floats();
+  const auto& b = sm.color(1).floats();
+  auto at = [&](const std::vector<float>& v, int x, int y) { return v[static_cast<std::size_t>(y) * 160 + x]; };
+  int checked = 0, disagree = 0, shadowed = 0;
+  for (int y = 1; y < 119; ++y)
+    for (int x = 1; x < 159; ++x) {
+      if (sv.fb.depth(x, y) >= 1.0f) continue;
+      // Near an edge of either mask: skip.
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          edge = edge || at(a, x + dx, y + dy) != at(a, x, y) || at(b, x + dx, y + dy) != at(b, x, y);
+      if (edge) continue;
+      ++checked;
+      if (at(a, x, y) == 0.0f) ++shadowed;
+      if (at(a, x, y) != at(b, x, y)) ++disagree;
+    }
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(shadowed, 500);   // the comparison covers real shadow, not only lit floor
+  EXPECT_EQ(disagree, 0);
+}
