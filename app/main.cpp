@@ -2,6 +2,7 @@
 // a scene's meshes (triangles, welding, bounds, edges, closedness).
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -12,7 +13,9 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "app/bench_command.h"
 #include "app/cli_common.h"
+#include "app/render_algo.h"
 #include "pipeline/draw.h"
 #include "pipeline/image_io.h"
 #include "scene/load.h"
@@ -39,6 +42,21 @@ struct RenderArgs {
   std::string res = "640x480";
   int threads = 0;
   std::string out = "out/render.png";
+  app::AlgoArgs algo;
+  std::string visibility;   // R32F EXR of the visibility term
+  std::string stencil;      // the stencil buffer as a picture
+  bool stats = false;
+};
+
+struct BenchArgs {
+  SceneArgs scene;
+  std::string res = "640x480";
+  int threads = 2;
+  int frames = 5;
+  bool truth = false;
+  int truth_samples = 1024;
+  std::string format = "json";
+  app::AlgoArgs algo;
 };
 
 struct InfoArgs {
@@ -53,7 +71,15 @@ void add_scene_options(CLI::App* cmd, SceneArgs& a) {
   cmd->add_option("--light-shape", a.light_shape, "Area-light shape, overriding the scene's")
       ->check(CLI::IsMember({"sphere", "rect"}));
   cmd->add_option("--light-radius", a.light_radius, "Sphere area-light radius (scene units)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            float f = 0.0f;
+            const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), f);
+            if (ec != std::errc() || p != v.data() + v.size() || !(f > 0.0f) || !std::isfinite(f))
+              return "expected a positive number, got '" + v + "'";
+            return {};
+          },
+          "R"));
   cmd->add_option("--light-size", a.light_size, "Rect area-light size WxH (scene units)");
   cmd->add_option("--floor", a.floor, "Add a floor under a glTF scene: auto (when the file has no light), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}))
@@ -80,15 +106,40 @@ int run_render(const RenderArgs& a) {
   const scene::Scene sc = load(a.scene);
   const shadows::PreparedScene ps = shadows::prepare(sc);
   Pipeline pipeline(PipelineOptions{.threads = a.threads});
-  Framebuffer fb(r.width, r.height);
+  Framebuffer fb = shadows::make_frame_buffer(r.width, r.height);
   shadows::FrameOptions fo;
   fo.width = r.width;
   fo.height = r.height;
   shadows::PassTimes times;
-  shadows::render_unshadowed(pipeline, fb, ps, fo, times);
+  app::FrameStats stats;
+  app::render_algorithm(pipeline, fb, ps, sc, a.algo, fo, times, stats);
   write_png(a.out, fb.color(0));
-  std::printf("penumbra render: scene %s, %dx%d, %d threads, %.2f ms -> %s\n", sc.name.c_str(), r.width, r.height,
-              pipeline.threads(), times.total(), a.out.c_str());
+  if (!a.visibility.empty()) write_exr(a.visibility, fb.color(1));
+  if (!a.stencil.empty()) shadows::write_stencil_png(a.stencil, fb);
+  if (a.stats) {
+    std::printf("%s\n", app::stats_json(a.algo.algo, times, stats).c_str());
+  } else {
+    std::printf("penumbra render: scene %s, %s, %dx%d, %d threads, %.2f ms -> %s\n", sc.name.c_str(), a.algo.algo.c_str(),
+                r.width, r.height, pipeline.threads(), times.total(), a.out.c_str());
+  }
+  return 0;
+}
+
+int run_bench(const BenchArgs& a) {
+  const app::Resolution r = app::parse_resolution(a.res);
+  const scene::Scene sc = load(a.scene);
+  app::BenchConfig c;
+  c.algo = a.algo;
+  c.scene_name = a.scene.scene;
+  c.width = r.width;
+  c.height = r.height;
+  c.threads = a.threads;
+  c.frames = a.frames;
+  c.truth = a.truth;
+  c.truth_samples = a.truth_samples;
+  const app::BenchRow row = app::run_bench(sc, c);
+  if (a.format == "csv") std::printf("%s\n%s\n", app::csv_header().c_str(), app::to_csv(row).c_str());
+  else std::printf("%s\n", app::to_json(row).c_str());
   return 0;
 }
 
@@ -166,6 +217,23 @@ int main(int argc, char** argv) {
   render->add_option("--threads", ra.threads, "Worker threads (default: all hardware threads)")
       ->check(CLI::Range(1, 256));
   render->add_option("--out", ra.out, "Output PNG path")->capture_default_str();
+  app::add_algo_options(render, ra.algo);
+  render->add_option("--visibility", ra.visibility, "Also write the visibility term as an R32F EXR");
+  render->add_option("--stencil", ra.stencil, "Also write the stencil buffer as a PNG (green 0, red non-zero)");
+  render->add_flag("--stats", ra.stats, "Print one JSON line: total_ms, <pass>_ms and the technique's counts");
+
+  BenchArgs ba;
+  CLI::App* bench = app.add_subcommand("bench", "Time one configuration (median of frames) and, with --truth, its error");
+  bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+      ->capture_default_str();
+  add_scene_options(bench, ba.scene);
+  bench->add_option("--res", ba.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
+  bench->add_option("--threads", ba.threads, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+  bench->add_option("--frames", ba.frames, "Timed frames after one warm-up frame")->check(CLI::Range(1, 10000))->capture_default_str();
+  bench->add_flag("--truth", ba.truth, "Compare the visibility with the ray-traced ground truth");
+  bench->add_option("--truth-samples", ba.truth_samples, "Ground-truth rays per pixel")->check(CLI::Range(1, 65536))->capture_default_str();
+  bench->add_option("--format", ba.format, "json (one object per line) or csv")->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
+  app::add_algo_options(bench, ba.algo);
 
   InfoArgs ia;
   ia.scene.floor = "off";
@@ -184,6 +252,7 @@ int main(int argc, char** argv) {
   try {
     if (*render) return run_render(ra);
     if (*info) return run_info(ia);
+    if (*bench) return run_bench(ba);
   } catch (const CLI::ValidationError& e) {
     std::fprintf(stderr, "penumbra: error: %s\n", e.what());
     return 2;

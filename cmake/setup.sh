@@ -7,6 +7,7 @@ packages=(
   libglm-dev libopenimageio-dev openimageio-tools libtinygltf-dev nlohmann-json3-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libcli11-dev libmeshoptimizer-dev
+  assimp-testmodels   # real-world glTF samples for tests/scene/test_gltf_real_files
 )
 
 missing=()

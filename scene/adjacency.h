@@ -52,8 +52,9 @@ struct Adjacency {
   EdgeStats edges;
 };
 
-// Builds adjacency for `triangles` (3 indices per triangle). O(n log n) in the triangle count
-// (one sort of the half-edges); deterministic (no hash-order dependence).
+// Builds adjacency for `triangles` (3 indices per triangle). O(n) in the triangle count
+// (a counting sort of the half-edges by vertex; O(n log n) at worst);
+// deterministic (no hash-order dependence).
 Adjacency build_adjacency(std::span<const std::uint32_t> triangles);
 
 // True when edge `e` (0: v0-v1, 1: v1-v2, 2: v2-v0) of the 6-index primitive `a` carries the

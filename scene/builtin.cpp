@@ -132,7 +132,7 @@ Scene boxes_scene() {
   s.objects.push_back(floor_object(40.0f));
   s.objects.push_back(caster(make_box_faceted(BoxesLayout::half), glm::translate(I, BoxesLayout::centre),
                              glm::vec3(0.25f, 0.55f, 0.85f)));
-  camera(s, {0.0f, 7.5f, 9.0f}, {0.0f, 1.0f, 0.0f}, 0.5f, 60.0f);
+  camera(s, {0.0f, 4.0f, 7.5f}, {0.0f, 1.4f, 0.0f}, 0.5f, 60.0f);
   point_light(s, BoxesLayout::light_position, BoxesLayout::centre, BoxesLayout::light_radius);
   return s;
 }

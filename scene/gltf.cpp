@@ -140,9 +140,9 @@ class Converter {
   // Bytes [offset, offset + need) of bufferViews[v], checked against the buffer as loaded.
   const std::uint8_t* view_bytes(int v, std::uint64_t offset, std::uint64_t need, const std::string& path) const;
   // Every element of an accessor as floats, `comps` per element (normalized integers mapped to
-  // [0, 1] / [-1, 1] as glTF 2.0 §3.11 says), with sparse substitution.
+  // [0, 1] / [-1, 1] as glTF 2.0's accessor rules say), with sparse substitution.
   std::vector<float> read_floats(int accessor, int comps, const std::string& path) const;
-  std::vector<std::uint32_t> read_indices(int accessor, const std::string& path) const;
+  std::vector<std::uint32_t> read_indices(int accessor) const;
   struct Part {
     Mesh mesh;
     int material = -1;
@@ -258,17 +258,31 @@ std::vector<float> Converter::read_floats(int ai, int comps, const std::string& 
   return out;
 }
 
-std::vector<std::uint32_t> Converter::read_indices(int ai, const std::string& path) const {
+std::vector<std::uint32_t> Converter::read_indices(int ai) const {
   const tinygltf::Accessor& a = m_.accessors.at(static_cast<std::size_t>(ai));
   const std::string ap = idx("accessors", static_cast<std::size_t>(ai));
-  if (a.sparse.isSparse) fail(path, ap + ": sparse index accessors are not supported");
-  if (a.bufferView < 0) return std::vector<std::uint32_t>(a.count, 0);
   const std::size_t cs = component_size(a.componentType);
-  const auto& bv = m_.bufferViews[static_cast<std::size_t>(a.bufferView)];
-  const std::size_t stride = bv.byteStride ? bv.byteStride : cs;
-  const std::uint8_t* base = view_bytes(a.bufferView, a.byteOffset, (a.count - 1) * stride + cs, ap);
-  std::vector<std::uint32_t> out(a.count);
-  for (std::size_t i = 0; i < a.count; ++i) out[i] = unsigned_value(base + i * stride, a.componentType);
+  std::vector<std::uint32_t> out(a.count, 0);
+  if (a.bufferView >= 0) {
+    const auto& bv = m_.bufferViews[static_cast<std::size_t>(a.bufferView)];
+    const std::size_t stride = bv.byteStride ? bv.byteStride : cs;
+    const std::uint8_t* base = view_bytes(a.bufferView, a.byteOffset, (a.count - 1) * stride + cs, ap);
+    for (std::size_t i = 0; i < a.count; ++i) out[i] = unsigned_value(base + i * stride, a.componentType);
+  }
+  if (a.sparse.isSparse) {
+    const std::size_t n = static_cast<std::size_t>(a.sparse.count);
+    const std::string sp = at(ap, "sparse");
+    const std::size_t ics = component_size(a.sparse.indices.componentType);
+    const std::uint8_t* ib = view_bytes(a.sparse.indices.bufferView, static_cast<std::uint64_t>(a.sparse.indices.byteOffset), n * ics, at(sp, "indices"));
+    const std::uint8_t* vb = view_bytes(a.sparse.values.bufferView, static_cast<std::uint64_t>(a.sparse.values.byteOffset), n * cs, at(sp, "values"));
+    for (std::size_t s = 0; s < n; ++s) {
+      const std::uint32_t target = unsigned_value(ib + s * ics, a.sparse.indices.componentType);
+      if (target >= a.count)
+        fail(at(sp, "indices"), "element " + std::to_string(s) + " is " + std::to_string(target) + ", past the accessor's count " +
+                                    std::to_string(a.count));
+      out[target] = unsigned_value(vb + s * cs, a.componentType);
+    }
+  }
   return out;
 }
 
@@ -302,11 +316,11 @@ void Converter::append_primitive(Mesh& out, const tinygltf::Primitive& pr, const
         fail(np, "normal " + std::to_string(i) + " is not finite " + vec_str({nrm[i * 3], nrm[i * 3 + 1], nrm[i * 3 + 2]}));
   }
 
-  // Vertex sequence, then triangles by mode (glTF 2.0 §3.7.2.1).
+  // Vertex sequence, then triangles by mode (glTF 2.0, Meshes: primitive topologies).
   std::vector<std::uint32_t> seq;
   if (pr.indices >= 0) {
     const std::string ip = at(path, "indices");
-    seq = read_indices(pr.indices, ip);
+    seq = read_indices(pr.indices);
     for (std::size_t i = 0; i < seq.size(); ++i)
       if (seq[i] >= nv)
         fail(ip, "element " + std::to_string(i) + " is " + std::to_string(seq[i]) + ", out of range for " + std::to_string(nv) +
@@ -342,7 +356,7 @@ void Converter::append_primitive(Mesh& out, const tinygltf::Primitive& pr, const
     }
     for (std::uint32_t i : tri) out.indices.push_back(base + i);
   } else {
-    // No normals: flat normals (glTF 2.0 §3.7.2.1), so every triangle gets its own corners.
+    // No normals: flat normals (glTF 2.0, Meshes), so every triangle gets its own corners.
     for (std::size_t t = 0; t + 2 < tri.size(); t += 3) {
       glm::vec3 c[3];
       for (int k = 0; k < 3; ++k) {
@@ -508,10 +522,14 @@ void Converter::run(const GltfOptions& options) {
     l.type = gl.type == "directional" ? LightType::Directional : gl.type == "spot" ? LightType::Spot : LightType::Point;
     l.position = glm::vec3(w[3]);
     const glm::vec3 dir = glm::mat3(w) * glm::vec3(0.0f, 0.0f, -1.0f), right = glm::mat3(w) * glm::vec3(1.0f, 0.0f, 0.0f);
-    if (!(glm::length(dir) > 0.0f)) fail(idx("nodes", static_cast<std::size_t>(light_node->first)), "light node transform is singular");
-    l.direction = glm::normalize(dir);
-    l.right = glm::length(right) > 0.0f ? glm::normalize(right - l.direction * glm::dot(right, l.direction)) : perpendicular_right(l.direction);
-    if (!std::isfinite(l.right.x) || glm::length(l.right) < 0.5f) l.right = perpendicular_right(l.direction);
+    // A singular light node (zero scale) has a position but no direction: aim at the scene.
+    if (glm::length(dir) > 0.0f) l.direction = glm::normalize(dir);
+    else if (glm::length(b.centre() - l.position) > 0.0f) l.direction = glm::normalize(b.centre() - l.position);
+    else l.direction = glm::vec3(0.0f, -1.0f, 0.0f);
+    // The rect's width axis: the node's +x, made perpendicular to the direction (shear).
+    const glm::vec3 r = right - l.direction * glm::dot(right, l.direction);
+    const float rl = glm::length(r);
+    l.right = rl > 1e-6f * glm::length(right) && std::isfinite(rl) ? r / rl : perpendicular_right(l.direction);
     if (gl.color.size() == 3)
       l.color = glm::vec3(static_cast<float>(gl.color[0]), static_cast<float>(gl.color[1]), static_cast<float>(gl.color[2]));
     l.intensity = 1.0f;

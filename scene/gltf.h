@@ -34,7 +34,7 @@ struct GltfOptions {
 //  - Every mesh primitive with POSITION, in modes TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN
 //    (POINTS and LINES* primitives are skipped with a warning). Indices of any allowed component
 //    type (unsigned byte / short / int), or none. NORMAL when present; otherwise flat normals, as
-//    the glTF spec requires (3.7.2.1), so such primitives are un-indexed. Attributes may be float
+//    the glTF spec requires (Meshes), so such primitives are un-indexed. Attributes may be float
 //    or, as KHR_mesh_quantization allows, (normalized) integers; sparse accessors are applied.
 //  - The triangle primitives of one glTF mesh that share a material become one scene::Mesh, so
 //    adjacency sees across primitive boundaries within a material; each material's part is its
@@ -43,10 +43,10 @@ struct GltfOptions {
 //    materials are boundary edges of each part, which the boundary policy of adjacency.h keeps
 //    shadow volumes closed for. Textures are not read (image URIs are still checked).
 //  - Node hierarchy with matrix or TRS transforms; Objects for each node that has a mesh, with its
-//    world transform. Nodes whose transform mirrors (negative determinant) get the winding of
-//    their mesh reversed (glTF spec 3.7.4), so front faces stay counter-clockwise; singular
-//    transforms (zero scale) are skipped with a warning. Skins and morph targets are ignored
-//    (bind pose, base shape).
+//    world transform. The determinant of the world transform sets the winding (glTF spec,
+//    Meshes): mirroring nodes (negative determinant) get their mesh's winding reversed, so front
+//    faces stay counter-clockwise; singular transforms (zero scale) are skipped with a warning.
+//    Skins and morph targets are ignored (bind pose, base shape).
 //  - The first perspective camera and the first KHR_lights_punctual light met in depth-first node
 //    order. Camera: eye, forward (-z) and up (+y) from the node; yfov, znear, zfar (a missing
 //    zfar is set past the scene's bounds); the output's aspect ratio is used, not aspectRatio.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <system_error>
@@ -43,6 +44,9 @@ std::string kind(const json& v) {
   }
 }
 
+// Numbers the loader converts to float must fit one (a cast out of range is undefined).
+constexpr double kF = static_cast<double>(std::numeric_limits<float>::max());
+
 std::string num(double d) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", d);
@@ -78,7 +82,7 @@ class Check {
                        std::int64_t hi = std::numeric_limits<std::int32_t>::max()) const {
     if (!v.is_number_integer()) fail(path, "expected an integer, got " + kind(v));
     if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-      fail(path, "must be at most " + std::to_string(hi) + ", got " + v.dump());
+      fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
     const std::int64_t x = v.get<std::int64_t>();
     if (x < lo || x > hi)
       fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(x));
@@ -166,10 +170,10 @@ void check_area_light_extras(const Check& c, const json& owner, const std::strin
     if (shape != "sphere" && shape != "rect") c.fail(at(p, "shape"), "must be \"sphere\" or \"rect\", got \"" + shape + "\"");
   }
   if (const json* r = c.find(*a, "radius")) {
-    if (c.number(*r, at(p, "radius")) <= 0.0) c.fail(at(p, "radius"), "must be positive");
+    if (c.number(*r, at(p, "radius"), -kF, kF) <= 0.0) c.fail(at(p, "radius"), "must be positive");
   }
   if (const json* s = c.find(*a, "size")) {
-    const auto v = c.numbers(*s, at(p, "size"), 2);
+    const auto v = c.numbers(*s, at(p, "size"), 2, -kF, kF);
     if (v[0] <= 0.0 || v[1] <= 0.0) c.fail(at(p, "size"), "width and height must be positive");
   }
 }
@@ -208,7 +212,7 @@ std::int64_t base64_size(std::string_view s) {
   return static_cast<std::int64_t>(n / 4 * 3 - pad);
 }
 
-// glTF 2.0 §3.12: an `extensions` property is an object whose values are objects, wherever it
+// glTF 2.0 (Extensions): an `extensions` property is an object whose values are objects, wherever it
 // appears (extras excepted: they are the application's own).
 void check_extension_objects(const Check& c, const json& v, const std::string& path) {
   if (v.is_object()) {
@@ -375,7 +379,7 @@ int component_count(const std::string& type) {
 
 std::size_t element_size(int component_type, const std::string& type) {
   const std::size_t cs = component_size(component_type);
-  // glTF 2.0 §3.6.2.4: matrix columns start on 4-byte boundaries.
+  // glTF 2.0 (Accessors, data alignment): matrix columns start on 4-byte boundaries.
   if (type == "MAT2" && cs == 1) return 8;
   if (type == "MAT3" && cs == 1) return 12;
   if (type == "MAT3" && cs == 2) return 24;
@@ -461,7 +465,7 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       if (!k.glb) c.fail(p, "has no uri (only a .glb's first buffer may live in its BIN chunk)");
       if (i != 0) c.fail(p, "has no uri, but only the first buffer of a .glb may use the BIN chunk");
       if (!k.has_bin) c.fail(p, "refers to the GLB BIN chunk, but the file has none");
-      // glTF 2.0 §4.4.3.3: the BIN chunk may be up to 3 bytes longer (padding).
+      // glTF 2.0 (GLB file format, chunks): the BIN chunk may be up to 3 bytes longer (padding).
       if (len > k.bin.size() || k.bin.size() - len > 3)
         c.fail(at(p, "byteLength"), std::to_string(len) + " does not match the BIN chunk's " + std::to_string(k.bin.size()) + " bytes");
     }
@@ -631,10 +635,10 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
           const std::string& type = c.string(c.need(l, "type", lpth), at(lpth, "type"));
           if (type != "directional" && type != "point" && type != "spot")
             c.fail(at(lpth, "type"), "must be \"directional\", \"point\" or \"spot\", got \"" + type + "\"");
-          if (const json* col = c.find(l, "color")) c.numbers(*col, at(lpth, "color"), 3, 0.0);
+          if (const json* col = c.find(l, "color")) c.numbers(*col, at(lpth, "color"), 3, 0.0, kF);
           if (const json* in = c.find(l, "intensity")) c.number(*in, at(lpth, "intensity"), 0.0);
           if (const json* r = c.find(l, "range"))
-            if (c.number(*r, at(lpth, "range"), 0.0) <= 0.0) c.fail(at(lpth, "range"), "must be positive");
+            if (c.number(*r, at(lpth, "range"), 0.0, kF) <= 0.0) c.fail(at(lpth, "range"), "must be positive");
           if (const json* s = c.find(l, "spot")) {
             const std::string sp = at(lpth, "spot");
             c.object(*s, sp);
@@ -661,10 +665,10 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       c.object(per, pp);
       const double yfov = c.number(c.need(per, "yfov", pp), at(pp, "yfov"), 0.0, std::numbers::pi);
       if (!(yfov > 0.0 && yfov < std::numbers::pi)) c.fail(at(pp, "yfov"), "must be in (0, pi), got " + num(yfov));
-      const double znear = c.number(c.need(per, "znear", pp), at(pp, "znear"), 0.0);
+      const double znear = c.number(c.need(per, "znear", pp), at(pp, "znear"), 0.0, kF);
       if (!(znear > 0.0)) c.fail(at(pp, "znear"), "must be positive");
       if (const json* zf = c.find(per, "zfar"))
-        if (!(c.number(*zf, at(pp, "zfar")) > znear)) c.fail(at(pp, "zfar"), "must be greater than znear");
+        if (!(c.number(*zf, at(pp, "zfar"), -kF, kF) > znear)) c.fail(at(pp, "zfar"), "must be greater than znear");
       if (const json* ar = c.find(per, "aspectRatio"))
         if (!(c.number(*ar, at(pp, "aspectRatio")) > 0.0)) c.fail(at(pp, "aspectRatio"), "must be positive");
     } else if (type == "orthographic") {
@@ -797,15 +801,15 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       for (std::size_t k = 0; k < w->size(); ++k) c.number((*w)[k], at(at(p, "weights"), k));
     }
     const json* mx = c.find(n, "matrix");
-    if (mx) c.numbers(*mx, at(p, "matrix"), 16);
+    if (mx) c.numbers(*mx, at(p, "matrix"), 16, -kF, kF);
     bool trs = false;
-    if (const json* v = c.find(n, "translation")) { c.numbers(*v, at(p, "translation"), 3); trs = true; }
+    if (const json* v = c.find(n, "translation")) { c.numbers(*v, at(p, "translation"), 3, -kF, kF); trs = true; }
     if (const json* v = c.find(n, "rotation")) {
-      const auto q = c.numbers(*v, at(p, "rotation"), 4);
+      const auto q = c.numbers(*v, at(p, "rotation"), 4, -1.0, 1.0);
       if (!(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] > 1e-12)) c.fail(at(p, "rotation"), "is not a unit quaternion");
       trs = true;
     }
-    if (const json* v = c.find(n, "scale")) { c.numbers(*v, at(p, "scale"), 3); trs = true; }
+    if (const json* v = c.find(n, "scale")) { c.numbers(*v, at(p, "scale"), 3, -kF, kF); trs = true; }
     if (mx && trs) c.fail(p, "has both matrix and translation / rotation / scale");
     if (const json* ext = c.find(n, "extensions"))
       if (const json* lp = c.find(*ext, "KHR_lights_punctual")) {
@@ -828,15 +832,15 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
         cur = parent[static_cast<std::size_t>(cur)];
       }
       if (cur >= 0 && state[static_cast<std::size_t>(cur)] == 1) {
-        // chain runs child -> parent; the cycle is from `cur` to the chain's end.
+        // chain runs child -> parent; the cycle is from `cur` to the chain's end. Reported from
+        // the parent whose children entry closes it, in parent -> child order.
         const auto from = std::find(chain.begin(), chain.end(), static_cast<std::size_t>(cur));
-        std::string loop;
-        for (auto it = chain.end(); it != from;) {
-          --it;
-          loop += "nodes[" + std::to_string(*it) + "] -> ";
-        }
-        loop += "nodes[" + std::to_string(chain.back()) + "]";
+        std::vector<std::size_t> cyc(std::make_reverse_iterator(chain.end()), std::make_reverse_iterator(from));
         const std::size_t par = static_cast<std::size_t>(parent[static_cast<std::size_t>(cur)]);
+        std::rotate(cyc.begin(), std::find(cyc.begin(), cyc.end(), par), cyc.end());
+        std::string loop;
+        for (std::size_t v : cyc) loop += "nodes[" + std::to_string(v) + "] -> ";
+        loop += "nodes[" + std::to_string(par) + "]";
         const json& ch = doc["nodes"][par]["children"];
         std::size_t k = 0;
         while (k < ch.size() && ch[k].get<std::int64_t>() != cur) ++k;

@@ -1,9 +1,9 @@
-// Position welding through a hash map keyed by the bit patterns of the coordinates.
+// Position welding through a hash table keyed by the bit patterns of the coordinates.
 #include "scene/weld.h"
 
 #include <bit>
 #include <stdexcept>
-#include <unordered_map>
+#include <vector>
 
 namespace penumbra::scene {
 
@@ -35,20 +35,30 @@ struct KeyHash {
 }  // namespace
 
 Weld weld_by_position(std::span<const glm::vec3> positions) {
-  if (positions.size() > 0xFFFFFFFFull) throw std::length_error("weld: more than 2^32 vertices");
+  if (positions.size() >= 0xFFFFFFFFull) throw std::length_error("weld: 2^32 or more vertices");
   Weld w;
   w.remap.resize(positions.size());
-  std::unordered_map<Key, std::uint32_t, KeyHash> index;
-  index.reserve(positions.size());
+  // Open addressing with linear probing over a power-of-two table at most half full; slots hold
+  // welded vertex numbers. No per-entry allocation, so a million vertices weld in milliseconds.
+  std::size_t cap = 16;
+  while (cap < 2 * positions.size()) cap *= 2;
+  constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+  std::vector<std::uint32_t> table(cap, kEmpty);
+  std::vector<Key> keys;
+  keys.reserve(positions.size());
+  const KeyHash hash;
   for (std::size_t i = 0; i < positions.size(); ++i) {
     const glm::vec3 p = positions[i];
     const Key k{bits(p.x), bits(p.y), bits(p.z)};
-    const auto [it, inserted] = index.try_emplace(k, static_cast<std::uint32_t>(w.positions.size()));
-    if (inserted) {
+    std::size_t h = hash(k) & (cap - 1);
+    while (table[h] != kEmpty && !(keys[table[h]] == k)) h = (h + 1) & (cap - 1);
+    if (table[h] == kEmpty) {
+      table[h] = static_cast<std::uint32_t>(w.positions.size());
+      keys.push_back(k);
       w.positions.push_back(p);
       w.first.push_back(static_cast<std::uint32_t>(i));
     }
-    w.remap[i] = it->second;
+    w.remap[i] = table[h];
   }
   return w;
 }

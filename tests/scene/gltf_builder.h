@@ -43,6 +43,15 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
+// "prefix" + k + "suffix", built by appending (GCC 12 warns falsely, -Wrestrict, on
+// "literal" + std::string).
+inline std::string numbered(const char* prefix, int k, const char* suffix = "") {
+  std::string s(prefix);
+  s += std::to_string(k);
+  s += suffix;
+  return s;
+}
+
 inline void write_bytes(const std::filesystem::path& p, const std::vector<std::uint8_t>& b) {
   std::filesystem::create_directories(p.parent_path());
   std::ofstream out(p, std::ios::binary);
@@ -157,21 +166,22 @@ struct GltfBuilder {
     set_buffer("");
     std::string text = doc.dump();
     while (text.size() % 4) text += ' ';
+    const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
     std::vector<std::uint8_t> out;
+    out.reserve(total);
     auto u32 = [&](std::uint32_t v) {
       for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
     };
-    const std::size_t total = 12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size());
-    out.insert(out.end(), {'g', 'l', 'T', 'F'});
+    u32(0x46546C67u);  // "glTF"
     u32(2);
     u32(static_cast<std::uint32_t>(total));
     u32(static_cast<std::uint32_t>(text.size()));
-    u32(0x4E4F534Au);
-    out.insert(out.end(), text.begin(), text.end());
+    u32(0x4E4F534Au);  // "JSON"
+    for (char ch : text) out.push_back(static_cast<std::uint8_t>(ch));
     if (!bin.empty()) {
       u32(static_cast<std::uint32_t>(bin.size()));
-      u32(0x004E4942u);
-      out.insert(out.end(), bin.begin(), bin.end());
+      u32(0x004E4942u);  // "BIN\0"
+      for (std::uint8_t b : bin) out.push_back(b);
     }
     return out;
   }
