@@ -1,0 +1,508 @@
+// Penumbra wedge passes: depth pre-pass, umbra estimate, the two wedge passes, and the final
+// clamp with lighting; and the CPU extrusion of umbra volumes and wedges.
+#include "shadows/penumbra_wedge.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <glm/gtc/matrix_inverse.hpp>
+#include <glm/trigonometric.hpp>
+
+#include "shadows/shadow_map.h"
+
+namespace penumbra::shadows {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Depth-only pre-pass: LitVS's exact transform (world = model * p, then view-projection), so the
+// lit pass's depths equal these bit for bit and its LEqual test keeps exactly these surfaces;
+// no colour output, so the pipeline skips the varyings (nothing reads colour from this pass:
+// the lit pass writes the whole radiance).
+struct SceneDepthVS {
+  glm::mat4 model{1.0f};
+  glm::mat4 view_projection{1.0f};
+  shaders::PositionVaryings operator()(const shaders::MeshVertex& v) const {
+    const glm::vec4 world = model * glm::vec4(v.position, 1.0f);
+    return {view_projection * world};
+  }
+};
+
+void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam) {
+  DrawState st;
+  st.depth.test = true;
+  st.raster.cull = CullMode::Back;
+  for (auto& m : st.color_mask) m = ColorMask::none();
+  for (const auto& obj : s.objects) p.draw(fb, st, obj.view(), SceneDepthVS{obj.model, cam.view_projection}, shaders::DepthOnlyFS{});
+}
+
+// Final resolve (report 3.2.3, last step): the visibility is clamped to [0, 1] here and only
+// here. Wedge terms are signed and their sum is the covered fraction only once every wedge is
+// in; clamping earlier would make the result depend on the order of the wedges. Outside [0, 1]
+// the sum shows the method's own approximation (overlapping silhouettes counted twice, report
+// 3.2.5), which the clamp bounds. Then ambient + visibility * direct light from the centre.
+struct WedgeLitFS {
+  const float* visibility = nullptr;   // the visibility buffer, vis_w x vis_h floats
+  int vis_w = 0, vis_h = 0;
+  bool filtered = false;        // a reduced buffer: bilinear (clamp to edge) at the pixel centre
+  glm::vec2 scale{1.0f};        // visibility texels per frame pixel
+  glm::vec3 light_position{0.0f};
+  glm::vec3 light_color{1.0f};
+  glm::vec3 albedo{0.8f};
+  glm::vec3 ambient{0.1f};
+  float fetch(int x, int y) const {
+    x = std::clamp(x, 0, vis_w - 1);
+    y = std::clamp(y, 0, vis_h - 1);
+    return visibility[static_cast<std::size_t>(y) * static_cast<std::size_t>(vis_w) + static_cast<std::size_t>(x)];
+  }
+  FragmentOutput operator()(const shaders::LitVaryings& in, const FragCoord& f) const {
+    float raw;
+    if (filtered) {
+      // GL's linear texel selection (GL 4.6 §8.14.2): u' = u - 1/2, i0 = floor(u'), weight u' - i0.
+      const float u = f.coord.x * scale.x - 0.5f, v = f.coord.y * scale.y - 0.5f;
+      const float fu = std::floor(u), fv = std::floor(v);
+      const int i0 = static_cast<int>(fu), j0 = static_cast<int>(fv);
+      const float a = u - fu, b = v - fv;
+      raw = (1.0f - a) * (1.0f - b) * fetch(i0, j0) + a * (1.0f - b) * fetch(i0 + 1, j0) + (1.0f - a) * b * fetch(i0, j0 + 1) +
+            a * b * fetch(i0 + 1, j0 + 1);
+    } else {
+      raw = fetch(f.pixel.x, f.pixel.y);
+    }
+    const float vis = std::clamp(raw, 0.0f, 1.0f);
+    glm::vec3 n = in.world_normal;
+    if (!f.front_facing) n = -n;
+    FragmentOutput o;
+    o.color[1] = glm::vec4(vis, 0.0f, 0.0f, 1.0f);
+    o.color[2] = glm::vec4(shaders::lambert(in.world_position, n, light_position, light_color, albedo, ambient, vis), 1.0f);
+    return o;
+  }
+};
+
+bool finite_vec(glm::vec2 v) { return std::isfinite(v.x) && std::isfinite(v.y); }
+
+// Collects strips as the pipeline decomposes a geometry shader's (geometry.h) into a triangle list.
+template <class V>
+struct StripCollector {
+  std::vector<V>& out;
+  std::array<V, 6> strip{};
+  int n = 0;
+  void emit(const V& v) { strip[static_cast<std::size_t>(n++)] = v; }
+  void end() {
+    for (int k = 0; k + 2 < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      if (k % 2 == 0) out.insert(out.end(), {strip[i], strip[i + 1], strip[i + 2]});
+      else out.insert(out.end(), {strip[i + 1], strip[i], strip[i + 2]});
+    }
+    n = 0;
+  }
+};
+
+// World bounds of one object: its box and bounding sphere.
+struct ObjectExtent {
+  glm::vec3 lo{0.0f}, hi{0.0f};   // world AABB
+  glm::vec3 centre{0.0f};         // bounding sphere
+  float radius = 0.0f;
+};
+
+ObjectExtent object_extent(const DrawableObject& o) {
+  ObjectExtent e;
+  if (o.vertices.empty()) return e;
+  glm::vec3 lo(3.0e38f), hi(-3.0e38f);
+  for (const auto& v : o.vertices) {
+    const glm::vec3 w(o.model * glm::vec4(v.position, 1.0f));
+    lo = glm::min(lo, w);
+    hi = glm::max(hi, w);
+  }
+  e.lo = lo;
+  e.hi = hi;
+  e.centre = 0.5f * (lo + hi);
+  e.radius = 0.5f * glm::length(hi - lo);
+  return e;
+}
+
+// Where an object's umbra volumes end (shaders::UmbraSetup): where each vertex's light ray leaves
+// the box [lo, hi] (every receiver and the eye), plus margins. Neighbouring far vertices are at
+// most chord = reach * L / nearest apart (L the object's longest edge, nearest its nearest
+// distance from c, reach the box's farthest distance from c). The fixed margin, 1/1000 of the
+// reach, keeps every receiver clear of the far edges by far more than rasterization and depth
+// rounding. Infinite extrusion when the light is inside or at the object's bounds, or the chord
+// is not small against the reach.
+shaders::UmbraSetup umbra_setup(const DrawableObject& o, const ObjectExtent& e, const glm::vec3& c, const glm::vec3& lo,
+                                const glm::vec3& hi) {
+  shaders::UmbraSetup u;
+  u.centre = c;
+  const float nearest = glm::length(e.centre - c) - e.radius;
+  if (!(nearest > 0.0f)) return u;
+  float reach = 0.0f;
+  for (int k = 0; k < 8; ++k)
+    reach = std::max(reach, glm::length(glm::vec3(k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z) - c));
+  const glm::mat3 m(o.model);
+  float longest = 0.0f;
+  for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6)
+    for (std::size_t k = 0; k < 3; ++k) {
+      const glm::vec3 a = o.vertices[o.adjacency[t + 2 * k]].position, b = o.vertices[o.adjacency[t + (2 * k + 2) % 6]].position;
+      longest = std::max(longest, glm::length(m * (b - a)));
+    }
+  const float chord = 1.01f * longest * reach / nearest;
+  if (!(chord < 0.1f * reach)) return u;
+  u.finite = true;
+  u.lo = lo;
+  u.hi = hi;
+  u.margin = 1e-3f * reach;
+  u.chord = chord;
+  return u;
+}
+
+// True when the ball of radius `margin` around the eye is provably outside the object's shadow
+// volumes: they lie inside the cone from c through the object's bounding sphere, beyond the
+// sphere's nearest distance from c.
+bool eye_outside_volumes(const ObjectExtent& e, const glm::vec3& c, const glm::vec3& eye, float margin) {
+  const glm::vec3 b = e.centre - c, v = eye - c;
+  const float db = glm::length(b), dv = glm::length(v);
+  if (!(db > 1.001f * e.radius) || !(dv > margin)) return false;
+  if (dv < db - e.radius - margin) return true;   // nearer to the light than any volume point
+  const float cone = std::asin(std::min(1.0f, e.radius / db));
+  const float grow = std::asin(std::min(1.0f, margin / dv));
+  const float angle = std::acos(std::clamp(glm::dot(b, v) / (db * dv), -1.0f, 1.0f));
+  return angle > cone + grow + 1e-3f;
+}
+
+// The state of every umbra and wedge draw: blended ONE + ONE into the visibility target only,
+// and GL_DEPTH_CLAMP. Depth clamp turns off near- and far-plane clipping (GL 4.6 §13.7) and
+// clamps fragment depth to [0, 1], which changes nothing for depths inside (every finite point
+// of the scene), puts points at infinity at depth 1, and keeps entry faces between the eye and
+// the near plane. It is needed for infinite volumes and wedges: with the infinite far plane a
+// point at infinity is only ~4 ulps inside the far plane (Everitt & Kilgard's epsilon), so a
+// vertex that clipping (at w ~ 0, near the horizon) leaves in float can fall outside it and
+// cut a far cap or wedge off at a random place along its edge.
+DrawState additive_visibility_state() {
+  DrawState st;
+  st.raster.depth_clamp = true;
+  st.color_mask[0] = st.color_mask[2] = st.color_mask[3] = ColorMask::none();
+  st.blend[1].enable = true;
+  st.blend[1].src_rgb = st.blend[1].dst_rgb = st.blend[1].src_alpha = st.blend[1].dst_alpha = BlendFactor::One;
+  return st;
+}
+}  // namespace
+
+void validate(const PenumbraWedgeSettings& s) {
+  if (s.light_shape != LightShape::Sphere && s.light_shape != LightShape::Rect)
+    throw std::invalid_argument("penumbra wedges: unknown light shape");
+  if (!(s.light_radius >= 0.0f) || !std::isfinite(s.light_radius))
+    throw std::invalid_argument("penumbra wedges: light radius must be finite and >= 0, got " + std::to_string(s.light_radius));
+  if (!finite_vec(s.light_size) || !(s.light_size.x >= 0.0f) || !(s.light_size.y >= 0.0f))
+    throw std::invalid_argument("penumbra wedges: light size must be finite and >= 0, got " + std::to_string(s.light_size.x) +
+                                " x " + std::to_string(s.light_size.y));
+  if (s.extrusion != Extrusion::Cpu && s.extrusion != Extrusion::Gs)
+    throw std::invalid_argument("penumbra wedges: extrusion must be cpu or gs");
+  if (s.coverage != WedgeCoverage::Exact && s.coverage != WedgeCoverage::Lut)
+    throw std::invalid_argument("penumbra wedges: coverage must be exact or lut");
+  if (!(s.visibility_scale > 0.0f && s.visibility_scale <= 1.0f))
+    throw std::invalid_argument("penumbra wedges: visibility scale must be in (0, 1], got " + std::to_string(s.visibility_scale));
+}
+
+AreaLight wedge_area_light(const PreparedScene& s, const PenumbraWedgeSettings& cfg) {
+  return area_light_from(s.light, cfg.light_shape, cfg.light_radius, cfg.light_size, caster_bounds(s).centre());
+}
+
+shaders::WedgeLight wedge_light(const AreaLight& light) {
+  shaders::WedgeLight w;
+  w.centre = light.centre;
+  if (light.shape == LightShape::Sphere) {
+    w.shape = CoverageShape::Disk;
+    w.radius = light.radius;
+  } else {
+    w.shape = CoverageShape::Square;
+    w.normal = light.normal;
+    w.half_u = 0.5f * light.size.x * light.tangent;
+    w.half_v = 0.5f * light.size.y * light.bitangent();
+    const float uu = glm::dot(w.half_u, w.half_u), vv = glm::dot(w.half_v, w.half_v);
+    w.dual_u = uu > 0.0f ? w.half_u / uu : glm::vec3(0.0f);
+    w.dual_v = vv > 0.0f ? w.half_v / vv : glm::vec3(0.0f);
+  }
+  return w;
+}
+
+float light_bound(const AreaLight& light) {
+  if (light.shape == LightShape::Sphere) return light.radius;
+  return 0.5f * std::sqrt(light.size.x * light.size.x + light.size.y * light.size.y);
+}
+
+std::size_t extrude_wedges_cpu(const DrawableObject& o, const shaders::WedgeSetup& setup, shaders::WedgePass pass,
+                               std::vector<shaders::WedgeMeshVertex>& vertices, std::vector<std::uint32_t>& indices,
+                               std::uint64_t* wedges, std::uint64_t* clamped) {
+  std::size_t edges = 0;
+  std::uint64_t count = 0;
+  int nclamped = 0;
+  std::array<glm::vec3, 6> w;
+  for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    edges += static_cast<std::size_t>(shaders::wedges_of_triangle(
+        std::span<const glm::vec3, 6>(w), setup, pass,
+        [&](const shaders::WedgeGeometry& g, const shaders::WedgeData& d) {
+          ++count;
+          const auto base = static_cast<std::uint32_t>(vertices.size());
+          for (const glm::vec4& v : g.v) vertices.push_back({v, d});
+          // The strips decomposed as the pipeline decomposes a geometry shader's (geometry.h).
+          for (const auto& strip : shaders::kWedgeStrips) {
+            int n = 0;
+            while (n < 6 && strip[static_cast<std::size_t>(n)] >= 0) ++n;
+            for (int k = 0; k + 2 < n; ++k) {
+              const std::uint32_t a = base + static_cast<std::uint32_t>(strip[static_cast<std::size_t>(k)]);
+              const std::uint32_t b = base + static_cast<std::uint32_t>(strip[static_cast<std::size_t>(k + 1)]);
+              const std::uint32_t c = base + static_cast<std::uint32_t>(strip[static_cast<std::size_t>(k + 2)]);
+              if (k % 2 == 0) indices.insert(indices.end(), {a, b, c});
+              else indices.insert(indices.end(), {b, a, c});
+            }
+          }
+        },
+        &nclamped));
+  }
+  if (wedges) *wedges += count;
+  if (clamped) *clamped += static_cast<std::uint64_t>(nclamped);
+  return edges;
+}
+
+PenumbraWedgeTechnique::PenumbraWedgeTechnique() = default;
+PenumbraWedgeTechnique::~PenumbraWedgeTechnique() = default;
+
+void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const PenumbraWedgeSettings& cfg,
+                                    const FrameOptions& o, PassTimes& t) {
+  validate(cfg);
+  render(p, fb, s, wedge_area_light(s, cfg), cfg, o, t);
+}
+
+std::size_t extrude_umbra_cpu(const DrawableObject& o, const shaders::UmbraSetup& setup,
+                              std::vector<shaders::UmbraMeshVertex>& out) {
+  std::size_t edges = 0;
+  StripCollector<shaders::UmbraMeshVertex> strips{out};
+  std::array<glm::vec3, 6> w;
+  for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    edges += static_cast<std::size_t>(shaders::umbra_volume_of_triangle(
+        std::span<const glm::vec3, 6>(w), setup,
+        [&](const glm::vec4& p, const glm::vec3& n) { strips.emit({p, n}); }, [&] { strips.end(); }));
+  }
+  return edges;
+}
+
+void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const PreparedScene& s, const AreaLight& light,
+                                        const CameraMatrices& cam, const PenumbraWedgeSettings& cfg) {
+  scene_ = shaders::ScenePoints{};
+  scene_.depth = f.depth_data().data();
+  scene_.width = f.width();
+  scene_.inverse_view_projection = glm::mat4(glm::inverse(glm::dmat4(cam.view_projection)));
+  scene_.sx = 2.0f / static_cast<float>(f.width());
+  scene_.sy = 2.0f / static_cast<float>(f.height());
+
+  // Report 3.2.1: the z-fail volumes of the light centre, V = 1 - count (shaders/penumbra_wedge.h),
+  // extruded only to where they leave the scene's box (umbra_setup). When the eye (with its near
+  // plane) is provably outside every volume the same count is taken z-pass, which needs no caps
+  // and whose quad fragments behind the scene fail the early depth test.
+  f.clear_color(1, glm::vec4(1.0f));
+  std::vector<ObjectExtent> extents;
+  bool zpass = !force_zfail_;
+  box_lo_ = glm::vec3(3.0e38f);
+  box_hi_ = glm::vec3(-3.0e38f);
+  for (const auto& obj : s.objects) {
+    extents.push_back(object_extent(obj));
+    if (!obj.vertices.empty()) {
+      box_lo_ = glm::min(box_lo_, extents.back().lo);
+      box_hi_ = glm::max(box_hi_, extents.back().hi);
+    }
+    if (obj.casts_shadow && !obj.adjacency.empty())
+      zpass = zpass && eye_outside_volumes(extents.back(), light.centre, s.camera.eye, eye_margin_);
+  }
+  stats_.umbra_zpass = zpass;
+  DrawState caps = additive_visibility_state();
+  caps.depth.test = true;
+  caps.depth.write = false;
+  caps.depth.func = CompareFunc::GEqual;   // z-fail counts where Less fails
+  // Quads: the float side test decides (UmbraQuadFS); the depth test, pushed a pixel's slope
+  // and 64 ulps past the quad, only drops fragments that test could not count.
+  DrawState quads = additive_visibility_state();
+  quads.depth.test = true;
+  quads.depth.write = false;
+  quads.depth.func = zpass ? CompareFunc::LEqual : CompareFunc::GEqual;
+  quads.raster.polygon_offset = true;
+  quads.raster.offset_factor = zpass ? -1.0f : 1.0f;
+  quads.raster.offset_units = zpass ? -64.0f : 64.0f;
+  const shaders::UmbraCapFS cfs{f.depth_data().data(), f.width()};
+  shaders::UmbraQuadFS qfs;
+  qfs.scene = scene_;
+  qfs.centre = light.centre;
+  qfs.zpass = zpass;
+  for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+    const auto& obj = s.objects[oi];
+    if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+    // The box of every receiver, grown to hold the eye and its near plane (z-pass crossings lie
+    // between the eye and a receiver).
+    const glm::vec3 lo = glm::min(box_lo_, s.camera.eye - glm::vec3(eye_margin_));
+    const glm::vec3 hi = glm::max(box_hi_, s.camera.eye + glm::vec3(eye_margin_));
+    shaders::UmbraSetup setup = umbra_setup(obj, extents[oi], light.centre, lo, hi);
+    for (const shaders::UmbraPart part : {shaders::UmbraPart::Caps, shaders::UmbraPart::Quads}) {
+      if (zpass && part == shaders::UmbraPart::Caps) continue;
+      setup.part = part;
+      const DrawState& st = part == shaders::UmbraPart::Caps ? caps : quads;
+      if (cfg.extrusion == Extrusion::Cpu) {
+        cpu_umbra_.clear();
+        const std::size_t edges = extrude_umbra_cpu(obj, setup, cpu_umbra_);
+        if (part == shaders::UmbraPart::Quads) stats_.silhouette_edges += edges;
+        if (cpu_umbra_.empty()) continue;
+        MeshView<shaders::UmbraMeshVertex> m;
+        m.vertices = cpu_umbra_;
+        if (part == shaders::UmbraPart::Caps) p.draw(f, st, m, shaders::UmbraVS{cam.view_projection}, cfs);
+        else p.draw(f, st, m, shaders::UmbraVS{cam.view_projection}, qfs);
+      } else {
+        const shaders::VolumeVS vs{obj.model, cam.view_projection};
+        const shaders::UmbraVolumeGS gs{cam.view_projection, setup};
+        if (part == shaders::UmbraPart::Caps) {
+          p.draw(f, st, obj.adjacency_view(), vs, gs, cfs);
+        } else {
+          const DrawStats ds = p.draw(f, st, obj.adjacency_view(), vs, gs, qfs);
+          stats_.silhouette_edges += ds.gs_vertices_emitted / 4;
+        }
+      }
+    }
+  }
+  umbra_ = f.color(1).floats();
+}
+
+void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const PreparedScene& s, const AreaLight& light,
+                                          const CameraMatrices& cam, const PenumbraWedgeSettings& cfg) {
+  shaders::WedgeSetup setup;
+  setup.light_centre = light.centre;
+  setup.plane_radius = light_bound(light) * (1.0f + shaders::kWedgeMargin);
+  setup.eye = s.camera.eye;
+  setup.eye_margin = eye_margin_;
+  setup.bounded = !unbounded_wedges_;   // every receiver lies in the scene box (umbra_pass)
+  setup.box_lo = box_lo_;
+  setup.box_hi = box_hi_;
+  // Receivers stay this far inside the cut (well over rasterization and depth rounding).
+  setup.box_margin = 1e-3f * (glm::length(box_hi_ - box_lo_) + glm::length(box_lo_ - light.centre));
+
+  if (cfg.coverage == WedgeCoverage::Lut) {
+    const CoverageShape shape = light.shape == LightShape::Sphere ? CoverageShape::Disk : CoverageShape::Square;
+    if (!table_ || table_->shape() != shape) table_ = std::make_unique<CoverageTable>(shape);
+  }
+  shaders::WedgeFS fs;
+  fs.scene = scene_;
+  fs.light = wedge_light(light);
+  fs.table = cfg.coverage == WedgeCoverage::Lut ? table_.get() : nullptr;
+  fs.plane_rejection = cfg.wedge_plane_rejection;
+
+  for (const shaders::WedgePass pass : {shaders::WedgePass::Outside, shaders::WedgePass::NearEye}) {
+    const bool outside = pass == shaders::WedgePass::Outside;
+    DrawState st = additive_visibility_state();
+    st.depth.test = true;
+    st.depth.write = false;
+    // Outside: entries in front of the scene point. Near the eye: exits behind it.
+    st.depth.func = outside ? CompareFunc::LEqual : CompareFunc::GEqual;
+    st.raster.cull = outside ? CullMode::Back : CullMode::Front;
+    std::uint64_t drawn = 0;
+    if (cfg.extrusion == Extrusion::Cpu) {
+      cpu_vertices_.clear();
+      cpu_indices_.clear();
+      for (const auto& obj : s.objects) {
+        if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+        extrude_wedges_cpu(obj, setup, pass, cpu_vertices_, cpu_indices_, &drawn, &stats_.wedges_clamped);
+      }
+      if (!cpu_indices_.empty()) {
+        MeshView<shaders::WedgeMeshVertex> m;
+        m.vertices = cpu_vertices_;
+        m.indices = cpu_indices_;
+        const DrawStats ds = p.draw(f, st, m, shaders::WedgeVS{cam.view_projection}, fs);
+        stats_.wedge_fragments += ds.fragments;
+        stats_.wedge_fragments_shaded += ds.fragments_shaded;
+      }
+    } else {
+      for (const auto& obj : s.objects) {
+        if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+        const DrawStats ds = p.draw(f, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
+                                    shaders::PenumbraWedgeGS{cam.view_projection, setup, pass}, fs);
+        drawn += ds.gs_vertices_emitted / static_cast<std::uint64_t>(shaders::kWedgeStripVertices);
+        stats_.wedge_fragments += ds.fragments;
+        stats_.wedge_fragments_shaded += ds.fragments_shaded;
+      }
+    }
+    stats_.wedges += drawn;
+    if (!outside) stats_.wedges_near_eye += drawn;
+  }
+  stats_.wedge_triangles = stats_.wedges * static_cast<std::uint64_t>(shaders::kWedgeTriangles);
+}
+
+void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                                    const PenumbraWedgeSettings& cfg, const FrameOptions& o, PassTimes& t) {
+  validate(cfg);
+  if (!fb.has_color(1) || !fb.has_color(2) || !fb.has_depth())
+    throw std::invalid_argument("penumbra wedges need the frame buffer of make_frame_buffer");
+  if (fb.width() != o.width || fb.height() != o.height)
+    throw std::invalid_argument("penumbra wedges: frame buffer is " + std::to_string(fb.width()) + "x" +
+                                std::to_string(fb.height()) + " but the frame options say " + std::to_string(o.width) +
+                                "x" + std::to_string(o.height));
+  stats_ = {};
+  const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
+
+  auto t0 = Clock::now();
+  const bool scaled = cfg.visibility_scale < 1.0f;
+  fb.clear_color(0, o.clear_color);
+  if (scaled) fb.clear_color(1, glm::vec4(1.0f));   // else umbra_pass clears it
+  fb.clear_color(2, glm::vec4(0.0f));
+  fb.clear_depth(1.0f);
+  depth_prepass(p, fb, s, cam);
+  Framebuffer* vf = &fb;
+  if (scaled) {
+    const int vw = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.width) * cfg.visibility_scale)));
+    const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
+    if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
+    vis_fb_.clear_depth(1.0f);
+    depth_prepass(p, vis_fb_, s, cam);
+    vf = &vis_fb_;
+  }
+  vis_w_ = vf->width();
+  vis_h_ = vf->height();
+  t.ms.emplace_back("depth_prepass", ms_since(t0));
+
+  // The near-plane rectangle lies within eye_margin_ of the eye (1 % to spare).
+  const float tan_half = std::tan(0.5f * glm::radians(s.camera.fov_y_degrees));
+  const float aspect = static_cast<float>(o.width) / static_cast<float>(o.height);
+  eye_margin_ = 1.01f * s.camera.near * std::sqrt(1.0f + tan_half * tan_half * (1.0f + aspect * aspect));
+
+  t0 = Clock::now();
+  umbra_pass(p, *vf, s, light, cam, cfg);
+  t.ms.emplace_back("umbra", ms_since(t0));
+
+  t0 = Clock::now();
+  wedge_passes(p, *vf, s, light, cam, cfg);
+  raw_ = vf->color(1).floats();
+  t.ms.emplace_back("wedges", ms_since(t0));
+
+  t0 = Clock::now();
+  WedgeLitFS fs;
+  fs.visibility = raw_.data();
+  fs.vis_w = vf->width();
+  fs.vis_h = vf->height();
+  fs.filtered = scaled;
+  fs.scale = glm::vec2(static_cast<float>(vf->width()) / static_cast<float>(o.width),
+                       static_cast<float>(vf->height()) / static_cast<float>(o.height));
+  fs.light_position = light.centre;
+  fs.light_color = s.light.color * s.light.intensity;
+  fs.ambient = s.ambient;
+  DrawState lit;
+  lit.depth.test = true;
+  lit.depth.write = false;
+  lit.depth.func = CompareFunc::LEqual;
+  lit.raster.cull = CullMode::Back;
+  lit.color_mask[0] = lit.color_mask[3] = ColorMask::none();
+  for (const auto& obj : s.objects) {
+    fs.albedo = obj.albedo;
+    p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, fs);
+  }
+  resolve_display(fb, o);
+  t.ms.emplace_back("lit", ms_since(t0));
+}
+
+}  // namespace penumbra::shadows

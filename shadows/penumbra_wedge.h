@@ -1,0 +1,130 @@
+// Penumbra wedges, the soft shadow volumes of Akenine-Möller and Assarsson (report 3.2, 4.5), for
+// spherical and rectangular lights: the hard shadow of the light centre as the umbra estimate,
+// one wedge per silhouette edge, and per wedge fragment the signed coverage of the light by the
+// edge's hard-shadow quad, summed into a float visibility buffer. Wedges are built on the CPU
+// or in a geometry shader; both give the same triangles in the same order, so the visibility
+// buffers are bit-identical.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/vec2.hpp>
+
+#include "pipeline/draw.h"
+#include "shaders/penumbra_wedge.h"
+#include "shadows/area_light.h"
+#include "shadows/frame.h"
+#include "shadows/shadow_volume.h"
+#include "shadows/wedge_coverage.h"
+
+namespace penumbra::shadows {
+
+enum class WedgeCoverage : std::uint8_t { Exact, Lut };
+
+struct PenumbraWedgeSettings {
+  LightShape light_shape = LightShape::Sphere;
+  float light_radius = 0.2f;               // Sphere
+  glm::vec2 light_size{0.4f, 0.4f};        // Rect: width x height
+  Extrusion extrusion = Extrusion::Gs;     // wedges (and the umbra's hard volumes) on the CPU or in a GS
+  WedgeCoverage coverage = WedgeCoverage::Exact;
+  // The visibility buffer's resolution relative to the frame, in (0, 1] (report 3.2.4: the
+  // quality / speed knob). Below 1 the umbra and wedges run in a smaller buffer that the lit
+  // pass reads with bilinear filtering.
+  float visibility_scale = 1.0f;
+  // The wedge-plane test before any coverage work (design contract 4: a switchable skip; the
+  // image is bit-identical with it off).
+  bool wedge_plane_rejection = true;
+};
+
+// Throws std::invalid_argument naming the bad setting.
+void validate(const PenumbraWedgeSettings& s);
+
+// The area light the technique uses for a scene: area_light_from(scene light, the settings'
+// shape, radius and size, aimed at the casters' centre), the same light the accumulated
+// reference (accumulation.h) is given in comparisons.
+AreaLight wedge_area_light(const PreparedScene& s, const PenumbraWedgeSettings& cfg);
+
+struct PenumbraWedgeStats {
+  std::uint64_t silhouette_edges = 0;   // of the light centre (the umbra quads)
+  std::uint64_t wedges = 0;             // drawn (both passes)
+  std::uint64_t wedges_near_eye = 0;    // drawn by back faces because the eye may be inside
+  std::uint64_t wedges_clamped = 0;     // light (nearly) touching the edge's line (CPU extrusion only)
+  std::uint64_t wedge_triangles = 0;    // 16 per wedge
+  std::uint64_t wedge_fragments = 0;    // rasterized wedge fragments
+  std::uint64_t wedge_fragments_shaded = 0;   // that passed the depth test and ran the shader
+  bool umbra_zpass = false;             // the umbra was counted z-pass (eye outside every volume)
+};
+
+// The coverage shape of an area light and the light as the shaders see it.
+shaders::WedgeLight wedge_light(const AreaLight& light);
+// Radius of the sphere around the light centre that contains the emitter (the wedge planes touch it).
+float light_bound(const AreaLight& light);
+
+// CPU wedge extrusion (report 3.2.2): the wedges of one object's silhouette edges that belong to
+// `pass`, as an indexed triangle list (10 vertices, 48 indices per wedge) in the order the
+// geometry shader emits them. Appends; returns the silhouette edges. `wedges` / `clamped` count.
+std::size_t extrude_wedges_cpu(const DrawableObject& o, const shaders::WedgeSetup& setup, shaders::WedgePass pass,
+                               std::vector<shaders::WedgeMeshVertex>& vertices, std::vector<std::uint32_t>& indices,
+                               std::uint64_t* wedges = nullptr, std::uint64_t* clamped = nullptr);
+
+// CPU extrusion of the umbra's z-fail volumes (shaders::umbra_volume_of_triangle): the caps or
+// the quads of one object as a triangle list, in the geometry shader's order. Appends; returns
+// the silhouette edges.
+std::size_t extrude_umbra_cpu(const DrawableObject& o, const shaders::UmbraSetup& setup,
+                              std::vector<shaders::UmbraMeshVertex>& out);
+
+class PenumbraWedgeTechnique {
+ public:
+  PenumbraWedgeTechnique();
+  ~PenumbraWedgeTechnique();
+
+  // Full frame into fb (make_frame_buffer). Passes: "depth_prepass" (depth only), "umbra" (the
+  // z-fail volumes of the light centre counted into the visibility buffer, V = 1 - count),
+  // "wedges" (wedges whose eye side is clear: front faces in front of the scene; wedges that may
+  // hold the eye: back faces behind it), "lit" (clamp to [0, 1], lighting, display resolve).
+  // Target 1 ends as the visibility in [0, 1]. The stencil buffer is not used.
+  void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const PenumbraWedgeSettings& cfg,
+              const FrameOptions& o, PassTimes& t);
+  // The same with the area light given (the settings' light shape, radius and size are ignored).
+  void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+              const PenumbraWedgeSettings& cfg, const FrameOptions& o, PassTimes& t);
+
+  // The visibility buffer before the final clamp (target 1 of the buffer the wedges ran in), of
+  // the last frame, and the umbra estimate alone (1 - the z-fail count of the light centre).
+  const std::vector<float>& raw_visibility() const { return raw_; }
+  const std::vector<float>& umbra() const { return umbra_; }
+  int visibility_width() const { return vis_w_; }
+  int visibility_height() const { return vis_h_; }
+
+  const PenumbraWedgeStats& stats() const { return stats_; }
+
+  // Switches of two skips, for the tests that they change nothing (design contract 4): count the
+  // umbra z-fail even where z-pass is proven equal; let wedges reach to infinity instead of
+  // cutting them at the scene's box.
+  void set_force_zfail(bool on) { force_zfail_ = on; }
+  void set_unbounded_wedges(bool on) { unbounded_wedges_ = on; }
+
+ private:
+  void umbra_pass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                  const CameraMatrices& cam, const PenumbraWedgeSettings& cfg);
+  void wedge_passes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                    const CameraMatrices& cam, const PenumbraWedgeSettings& cfg);
+
+  PenumbraWedgeStats stats_;
+  Framebuffer vis_fb_;
+  std::unique_ptr<CoverageTable> table_;
+  std::vector<shaders::WedgeMeshVertex> cpu_vertices_;
+  std::vector<std::uint32_t> cpu_indices_;
+  std::vector<shaders::UmbraMeshVertex> cpu_umbra_;
+  std::vector<float> raw_, umbra_;
+  int vis_w_ = 0, vis_h_ = 0;
+  float eye_margin_ = 0.0f;
+  shaders::ScenePoints scene_;
+  glm::vec3 box_lo_{0.0f}, box_hi_{0.0f};   // every object (receiver) of the last frame
+  bool force_zfail_ = false;
+  bool unbounded_wedges_ = false;
+};
+
+}  // namespace penumbra::shadows
