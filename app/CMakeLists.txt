@@ -1,9 +1,15 @@
-# The `penumbra` command line program, placed at build/penumbra.
+# The `penumbra` command line program, placed at build/penumbra. Everything but main.cpp is the
+# library penumbra_app, so tests/app/ can drive the subcommands (bench, stress) in-process.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(penumbra ${APP_SOURCES})
-target_link_libraries(penumbra PRIVATE penumbra::shadows penumbra::scene penumbra::pipeline CLI11::CLI11
+list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(penumbra_app STATIC ${APP_SOURCES})
+add_library(penumbra::app ALIAS penumbra_app)
+target_link_libraries(penumbra_app PUBLIC penumbra::shadows penumbra::scene penumbra::pipeline CLI11::CLI11
   nlohmann_json::nlohmann_json)
-target_include_directories(penumbra PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(penumbra_app PUBLIC ${PROJECT_SOURCE_DIR})
+
+add_executable(penumbra main.cpp)
+target_link_libraries(penumbra PRIVATE penumbra::app)
 set_target_properties(penumbra PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
