@@ -8,13 +8,14 @@
 
 #include "shadows/accumulation.h"
 #include "shadows/area_light.h"
+#include "shadows/penumbra_wedge.h"
 #include "shadows/shadow_map.h"
 #include "shadows/shadow_volume.h"
 
 namespace penumbra::app {
 
 const std::vector<std::string>& algorithm_names() {
-  static const std::vector<std::string> names = {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum"};
+  static const std::vector<std::string> names = {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges"};
   return names;
 }
 
@@ -39,6 +40,12 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
   cmd->add_option("--samples", a.samples, "accum: point lights sampled on the area light")->check(CLI::Range(1, 4096))->capture_default_str();
   cmd->add_option("--accum-source", a.accum_source, "accum: hard shadows from stencil volumes or shadow maps")
       ->check(CLI::IsMember({"volumes", "maps"}))->capture_default_str();
+  cmd->add_option("--coverage", a.coverage, "wedges: light coverage by exact clipping or the report's lookup table")
+      ->check(CLI::IsMember({"exact", "lut"}))->capture_default_str();
+  cmd->add_option("--visibility-scale", a.visibility_scale, "wedges: visibility buffer resolution / frame, in (0, 1]")
+      ->check(CLI::Range(0.0625f, 1.0f))->capture_default_str();
+  cmd->add_flag("--no-wedge-plane-rejection", a.no_wedge_plane_rejection,
+                "wedges: run the coverage for every wedge fragment (the skip's image is identical)");
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
 }
 
@@ -108,6 +115,25 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
     tech.render(p, fb, ps, light, s, o, t);
     stats.values.emplace_back("samples", static_cast<double>(a.samples));
+  } else if (a.algo == "wedges") {
+    static thread_local shadows::PenumbraWedgeTechnique tech;
+    shadows::PenumbraWedgeSettings s;
+    s.extrusion = a.extrude == "cpu" ? shadows::Extrusion::Cpu : shadows::Extrusion::Gs;
+    s.coverage = a.coverage == "lut" ? shadows::WedgeCoverage::Lut : shadows::WedgeCoverage::Exact;
+    s.visibility_scale = a.visibility_scale;
+    s.wedge_plane_rejection = !a.no_wedge_plane_rejection;
+    // The scene's light (with --light-shape / --light-radius / --light-size applied), aimed at the
+    // casters as for accum and the ground truth: all three see the same emitter.
+    const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
+    tech.render(p, fb, ps, light, s, o, t);
+    const shadows::PenumbraWedgeStats& w = tech.stats();
+    stats.values.emplace_back("silhouette_edges", static_cast<double>(w.silhouette_edges));
+    stats.values.emplace_back("wedges", static_cast<double>(w.wedges));
+    stats.values.emplace_back("wedges_near_eye", static_cast<double>(w.wedges_near_eye));
+    stats.values.emplace_back("wedges_clamped", static_cast<double>(w.wedges_clamped));
+    stats.values.emplace_back("wedge_triangles", static_cast<double>(w.wedge_triangles));
+    stats.values.emplace_back("wedge_fragments", static_cast<double>(w.wedge_fragments));
+    stats.values.emplace_back("wedge_fragments_shaded", static_cast<double>(w.wedge_fragments_shaded));
   } else {
     throw std::invalid_argument("unknown algorithm '" + a.algo + "'");
   }

@@ -15,7 +15,7 @@
 namespace penumbra::app {
 
 struct AlgoArgs {
-  std::string algo = "pcf";        // none|shadowmap|pcf|pcss|sv-zpass|sv-zfail|accum
+  std::string algo = "pcf";        // none|shadowmap|pcf|pcss|sv-zpass|sv-zfail|accum|wedges
   int shadow_res = 2048;
   int pcf = 3;
   bool pcf_bilinear = false;
@@ -31,6 +31,9 @@ struct AlgoArgs {
   std::string sv_far = "infinite";          // infinite|clamp
   int samples = 64;                         // accum
   std::string accum_source = "volumes";     // volumes|maps
+  std::string coverage = "exact";           // wedges: exact|lut
+  float visibility_scale = 1.0f;            // wedges: visibility buffer / frame, (0, 1]
+  bool no_wedge_plane_rejection = false;    // wedges: disable the wedge-plane skip (same image)
   std::uint32_t seed = 1;
 };
 

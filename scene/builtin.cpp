@@ -13,6 +13,7 @@
 #include "scene/error.h"
 #include "scene/framing.h"
 #include "scene/procedural.h"
+#include "scene/simplify.h"
 
 namespace penumbra::scene {
 
@@ -71,11 +72,18 @@ void camera(Scene& s, glm::vec3 eye, glm::vec3 target, float near, float far) {
 
 const glm::mat4 I(1.0f);
 
-Scene bunny_scene() {
+// `triangles` = 0: the full bunny; otherwise the bunny simplified by meshoptimizer toward that
+// many triangles (the report's second mesh resolution, table 5.2).
+Scene bunny_scene(int triangles) {
   Scene s;
   s.name = "bunny";
   s.objects.push_back(floor_object(40.0f));
-  s.objects.push_back(caster(make_bunny_mesh(), I, glm::vec3(0.82f, 0.78f, 0.70f)));
+  Mesh m = make_bunny_mesh();
+  if (triangles > 0) {
+    const float ratio = static_cast<float>(triangles) / static_cast<float>(m.triangle_count());
+    m = simplify_caster(m, ratio).mesh;
+  }
+  s.objects.push_back(caster(std::move(m), I, glm::vec3(0.82f, 0.78f, 0.70f)));
   camera(s, {1.5f, 6.5f, 13.0f}, {0.0f, 2.0f, 0.0f}, 0.5f, 60.0f);
   point_light(s, {-6.0f, 12.0f, 5.0f}, {0.0f, 2.5f, 0.0f}, 0.3f);
   return s;
@@ -145,9 +153,16 @@ bool is_builtin_scene(std::string_view name) { return std::find(kNames.begin(), 
 
 Scene make_builtin_scene(std::string_view name, int resolution) {
   auto no_resolution = [&] {
-    if (resolution != 0) fail(name, "has no resolution parameter (only sphere, torus, knot and fence do)");
+    if (resolution != 0) fail(name, "has no resolution parameter (only bunny, sphere, torus, knot and fence do)");
   };
-  if (name == "bunny") { no_resolution(); return bunny_scene(); }
+  if (name == "bunny") {
+    if (resolution == 0) return bunny_scene(0);
+    const int full = static_cast<int>(make_bunny_mesh().triangle_count());
+    if (resolution < 64 || resolution > full)
+      fail(name, "resolution " + std::to_string(resolution) + " is a target triangle count and must be in 64.." +
+                     std::to_string(full) + " (the full bunny); omit it for the full bunny");
+    return bunny_scene(resolution);
+  }
   if (name == "sphere") return sphere_scene(resolution_or(name, resolution, 32, 2, 2048));
   if (name == "torus") return torus_scene(resolution_or(name, resolution, 32, 3, 2048));
   if (name == "knot") return knot_scene(resolution_or(name, resolution, 16, 3, 2048));

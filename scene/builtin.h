@@ -21,7 +21,8 @@ bool is_builtin_scene(std::string_view name);
 //   torus  n (3..2048, default 32):  2n major x n minor segments -> 4n^2    (n = 16: 1024, n = 512: 1048576)
 //   knot   n (3..2048, default 16):  (2,3) knot, 8n x n segments -> 16n^2   (n = 8: 1024, n = 256: 1048576)
 //   fence  n (1..100000, default 16): n pickets, max(2, n/4) rails -> 12(n + rails)
-// bunny, boxes and shapes have no resolution and refuse one. Every scene has a floor (y = 0,
+// bunny takes a target triangle count (meshoptimizer simplification, 64 .. the full 3674);
+// boxes and shapes have no resolution and refuse one. Every scene has a floor (y = 0,
 // not a caster), a camera and a point light that shows the casters' shadows on the floor.
 // Unknown names and bad resolutions throw SceneError.
 Scene make_builtin_scene(std::string_view name, int resolution = 0);

@@ -156,9 +156,25 @@ TEST(Builtin, RefusesUnknownNamesAndBadResolutions) {
   EXPECT_NE(message([] { make_builtin_scene("teapot"); }).find("unknown scene"), std::string::npos);
   EXPECT_NE(message([] { make_builtin_scene("torus", 2); }).find("resolution must be in 3..2048, got 2"), std::string::npos);
   EXPECT_NE(message([] { make_builtin_scene("torus", 5000); }).find("3..2048"), std::string::npos);
-  EXPECT_NE(message([] { make_builtin_scene("bunny", 4); }).find("no resolution"), std::string::npos);
+  EXPECT_NE(message([] { make_builtin_scene("bunny", 4); }).find("must be in 64..3674"), std::string::npos);
+  EXPECT_NE(message([] { make_builtin_scene("bunny", 5000); }).find("must be in 64..3674"), std::string::npos);
+  EXPECT_NE(message([] { make_builtin_scene("boxes", 4); }).find("no resolution"), std::string::npos);
   EXPECT_NE(message([] { load_scene("teapot"); }).find("teapot: unknown scene: expected bunny|"), std::string::npos);
   EXPECT_NE(message([] { load_scene("model.obj"); }).find("PATH.gltf|PATH.glb"), std::string::npos);
+}
+
+// The bunny's second mesh resolution (report table 5.2): meshoptimizer toward the asked triangle
+// count, still closed (its shadow volumes stay exact) and the same 5.0 units tall.
+TEST(Builtin, SimplifiedBunnyIsClosedAndKeepsItsSize) {
+  const Scene full = make_builtin_scene("bunny");
+  const Scene s = make_builtin_scene("bunny", 1000);
+  ASSERT_EQ(s.objects.size(), full.objects.size());
+  const MeshInfo m = describe(s.objects.back());
+  EXPECT_LE(m.triangles, 1000u);
+  EXPECT_GE(m.triangles, 900u);
+  EXPECT_TRUE(m.closed());
+  const MeshInfo f = describe(full.objects.back());
+  EXPECT_NEAR(m.bounds.max.y - m.bounds.min.y, f.bounds.max.y - f.bounds.min.y, 0.05f);
 }
 
 TEST(Builtin, LightOverridesApply) {
