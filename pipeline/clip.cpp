@@ -82,10 +82,15 @@ void clip_triangle(const std::array<glm::vec4, 3>& p, const ClipConfig& c, Clipp
   buf[0][1] = {p[1], {0, 1, 0}};
   buf[0][2] = {p[2], {0, 0, 1}};
   int cur = 0;
-  const std::uint32_t any = c0 | c1 | c2;
   for (int plane = 0; plane < kPlanes; ++plane) {
-    if (!(any & (1u << plane))) continue;
+    if (!plane_active(plane, c)) continue;
     const auto& in = buf[cur];
+    // Which planes to clip against is decided on the current polygon, not on the input's
+    // outcodes: a vertex made by an earlier plane is rounded to float and may sit an ulp
+    // outside a plane that no input vertex crossed.
+    bool all_in = true;
+    for (int i = 0; i < n && all_in; ++i) all_in = plane_distance(in[i].position, plane, c) >= 0.0;
+    if (all_in) continue;
     auto& o = buf[cur ^ 1];
     int m = 0;
     for (int i = 0; i < n; ++i) {

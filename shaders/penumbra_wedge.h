@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -437,11 +438,15 @@ struct PenumbraWedgeGS {
   glm::mat4 view_projection{1.0f};
   WedgeSetup setup;
   WedgePass pass = WedgePass::Outside;
+  // Optional: counts the wedges whose side planes were clamped (the CPU path's `clamped`). The
+  // geometry stage runs on several threads; a relaxed atomic sum is the same for any order.
+  std::atomic<std::uint64_t>* clamped = nullptr;
 
   void operator()(std::span<const VolumeVaryings, 6> in, Emitter<WedgeVaryings>& out) const {
     std::array<glm::vec3, 6> w;
     for (std::size_t i = 0; i < 6; ++i) w[i] = glm::vec3(in[i].world);
     wedges_of_triangle(std::span<const glm::vec3, 6>(w), setup, pass, [&](const WedgeGeometry& g, const WedgeData& d) {
+      if (g.clamped && clamped) clamped->fetch_add(1, std::memory_order_relaxed);
       emit_wedge_strips([&](int i) { out.emit({view_projection * g.v[static_cast<std::size_t>(i)], d}); },
                         [&] { out.end_primitive(); });
     });

@@ -2,6 +2,7 @@
 // clamp with lighting; and the CPU extrusion of umbra volumes and wedges.
 #include "shadows/penumbra_wedge.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -421,8 +422,10 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
     } else {
       for (const auto& obj : s.objects) {
         if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+        std::atomic<std::uint64_t> clamped{0};
         const DrawStats ds = p.draw(f, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
-                                    shaders::PenumbraWedgeGS{cam.view_projection, setup, pass}, fs);
+                                    shaders::PenumbraWedgeGS{cam.view_projection, setup, pass, &clamped}, fs);
+        stats_.wedges_clamped += clamped.load();
         drawn += ds.gs_vertices_emitted / static_cast<std::uint64_t>(shaders::kWedgeStripVertices);
         stats_.wedge_fragments += ds.fragments;
         stats_.wedge_fragments_shaded += ds.fragments_shaded;

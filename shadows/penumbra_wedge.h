@@ -50,7 +50,7 @@ struct PenumbraWedgeStats {
   std::uint64_t silhouette_edges = 0;   // of the light centre (the umbra quads)
   std::uint64_t wedges = 0;             // drawn (both passes)
   std::uint64_t wedges_near_eye = 0;    // drawn by back faces because the eye may be inside
-  std::uint64_t wedges_clamped = 0;     // light (nearly) touching the edge's line (CPU extrusion only)
+  std::uint64_t wedges_clamped = 0;     // light (nearly) touching the edge's line
   std::uint64_t wedge_triangles = 0;    // 16 per wedge
   std::uint64_t wedge_fragments = 0;    // rasterized wedge fragments
   std::uint64_t wedge_fragments_shaded = 0;   // that passed the depth test and ran the shader

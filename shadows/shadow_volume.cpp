@@ -59,10 +59,18 @@ glm::vec4 homogeneous_light(const scene::Light& l) {
 CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height) {
   CameraMatrices m;
   m.view = glm::lookAt(c.eye, c.target, c.up);
-  // Everitt & Kilgard (2002): an epsilon keeps points at infinity strictly inside the far
-  // plane despite rounding; 2^-22 is a few float ulps of 1.
+  // Everitt & Kilgard (2002): an epsilon keeps points at infinity inside the far plane
+  // (z = (1 - eps) w) despite rounding. Their few-ulp epsilon (2.4e-7) is not enough here: a
+  // point at infinity near the horizon has w -> 0 while the rounding of its clip z and w stays
+  // ~1e-7 of the vector's length, so once clipping moves a vertex to the guard band (w down to
+  // |x| / g, g = 1 + 2 * 16384 px / viewport) its z / w is off by up to ~1e-6 g and the far
+  // plane cuts far caps inside the viewport (regression test
+  // ShadowVolume.InfiniteFarPlaneKeepsFarCapsNearTheHorizon). 2^-8 exceeds that bound for
+  // viewports down to 16 px and costs 0.2% of the depth range (finite points keep depth
+  // (1 - eps / 2)(1 - near / d) < the depth of infinity).
   m.projection = glm::tweakedInfinitePerspective(glm::radians(c.fov_y_degrees),
-                                                 static_cast<float>(width) / static_cast<float>(height), c.near, 2.4e-7f);
+                                                 static_cast<float>(width) / static_cast<float>(height), c.near,
+                                                 kInfiniteFarEpsilon);
   m.view_projection = m.projection * m.view;
   return m;
 }

@@ -38,6 +38,9 @@ glm::vec4 homogeneous_light(const scene::Light& l);
 
 // The camera with an infinite far plane (eq. 2.3): used by every pass of the technique so the
 // depths of the pre-pass, the volumes and the lit pass agree.
+// The epsilon of the tweaked infinite projection (points at infinity have z = (1 - eps) w);
+// why it is 2^-8 and not a few ulps: camera_matrices_infinite in shadow_volume.cpp.
+inline constexpr float kInfiniteFarEpsilon = 1.0f / 256.0f;
 CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height);
 
 // CPU extrusion (report 2.3): the volume of one object as a triangle list of homogeneous world

@@ -1,9 +1,10 @@
-// Golden images of the report's bunny scene for each shadow algorithm (issues 4 and 5):
+// Golden images of the report's bunny scene for each shadow algorithm (issues 4, 5 and 6):
 // byte-exact for any build, compiler and thread count (design contract 1).
 #include <gtest/gtest.h>
 
 #include "scene/builtin.h"
 #include "shadows/accumulation.h"
+#include "shadows/penumbra_wedge.h"
 #include "shadows/shadow_map.h"
 #include "shadows/shadow_volume.h"
 #include "tests/support/golden.h"
@@ -72,4 +73,34 @@ TEST(GoldenBunny, Accumulated16) {
   const AreaLight light = area_light_from(bunny().light, caster_bounds(bunny()).centre());
   tech.render(p, fb, bunny(), light, cfg, frame(), t);
   EXPECT_TRUE(matches_golden("bunny/accum16", fb.color(0)));
+}
+
+namespace {
+
+Framebuffer wedge_frame(const AreaLight& light, WedgeCoverage coverage) {
+  Pipeline p(PipelineOptions{.threads = 2});
+  Framebuffer fb = make_frame_buffer(kW, kH);
+  PassTimes t;
+  PenumbraWedgeTechnique tech;
+  PenumbraWedgeSettings cfg;
+  cfg.coverage = coverage;
+  tech.render(p, fb, bunny(), light, cfg, frame(), t);
+  return fb;
+}
+
+}  // namespace
+
+// Penumbra wedges for the scene's spherical light (exact coverage) and for a rectangular light
+// of the same centre (lookup-table coverage): the two configurations of `--algo wedges`.
+TEST(GoldenBunny, WedgesSphereExact) {
+  const AreaLight light = area_light_from(bunny().light, caster_bounds(bunny()).centre());
+  EXPECT_TRUE(matches_golden("bunny/wedges_sphere", wedge_frame(light, WedgeCoverage::Exact).color(0)));
+}
+
+TEST(GoldenBunny, WedgesRectLut) {
+  scene::Light l = bunny().light;
+  l.shape = scene::LightShape::Rect;
+  l.size = glm::vec2(1.2f, 0.6f);
+  const AreaLight light = area_light_from(l, caster_bounds(bunny()).centre());
+  EXPECT_TRUE(matches_golden("bunny/wedges_rect_lut", wedge_frame(light, WedgeCoverage::Lut).color(0)));
 }

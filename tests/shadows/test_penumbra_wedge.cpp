@@ -701,6 +701,8 @@ TEST(PenumbraWedge, LightTouchingTheCasterStaysInRangeAndDeterministic) {
   for (float v : target1(a.fb)) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
   EXPECT_EQ(a.raw, b.raw);
   EXPECT_EQ(a.raw, c.raw);
+  // The geometry shader counts the same clamped wedges as the CPU path.
+  EXPECT_EQ(c.stats.wedges_clamped, a.stats.wedges_clamped);
 }
 
 TEST(PenumbraWedge, SettingsAreValidated) {

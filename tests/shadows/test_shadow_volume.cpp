@@ -274,3 +274,238 @@ TEST(ShadowVolume, MaskAgreesWithHighResolutionShadowMap) {
   EXPECT_GT(shadowed, 200);   // the comparison covers real shadow (459 px at 160x120), not only lit floor
   EXPECT_EQ(disagree, 0);
 }
+
+namespace {
+
+// Segment p -> l against the axis-aligned box [lo, hi] (slab test): does it pass through, and how
+// far inside (the smallest slab margin, to skip points whose answer sits on a shadow edge)?
+bool segment_hits_box(glm::vec3 p, glm::vec3 l, glm::vec3 lo, glm::vec3 hi, float& margin) {
+  float t0 = 0.0f, t1 = 1.0f;
+  const glm::vec3 d = l - p;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(d[i]) < 1e-12f) {
+      if (p[i] < lo[i] || p[i] > hi[i]) { margin = 0.0f; return false; }
+      continue;
+    }
+    float a = (lo[i] - p[i]) / d[i], b = (hi[i] - p[i]) / d[i];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  margin = std::abs(t1 - t0) * glm::length(d);   // length of the chord (or of the miss)
+  return t0 <= t1;
+}
+
+}  // namespace
+
+// Regression (found in session 1): with the infinite far plane, points at infinity sit a few
+// float ulps inside the far plane. Clipping rounded each new vertex to float, so a vertex of a
+// far cap clipped near the horizon could land outside the far plane and the cap was cut: the
+// lit area grew from 5808 to 13348 pixels in this very view. Both far-plane variants must give
+// the shadow that a CPU segment-against-box test gives.
+TEST(ShadowVolume, InfiniteFarPlaneKeepsFarCapsNearTheHorizon) {
+  scene::Scene s;
+  s.objects.push_back({scene::make_plane(40.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+  const glm::vec3 half(1.0f, 0.5f, 1.0f), centre(0.0f, 2.0f, 0.0f);
+  s.objects.push_back({scene::make_box_faceted(half), glm::translate(glm::mat4(1.0f), centre), glm::vec3(0.5f), true});
+  s.light.position = glm::vec3(0.95f, 2.56f, 0.1f);
+  s.camera.eye = glm::vec3(0.0f, 6.0f, 8.0f);
+  s.camera.target = glm::vec3(0.0f, 0.5f, 0.0f);
+  const PreparedScene ps = prepare(s);
+  const int w = 160, h = 120;
+  for (auto far : {VolumeFar::Infinite, VolumeFar::DepthClamp}) {
+    SCOPED_TRACE(far == VolumeFar::Infinite ? "infinite far plane" : "depth clamp");
+    ShadowVolumeSettings cfg;
+    cfg.far = far;
+    const SvFrame f = render_sv(ps, cfg, w, h);
+    write_stencil_png(test_output_path(far == VolumeFar::Infinite ? "shadow_volume/horizon_infinite_stencil.png"
+                                                                  : "shadow_volume/horizon_clamp_stencil.png"), f.fb);
+    const CameraMatrices cam = camera_matrices_infinite(ps.camera, w, h);
+    int checked = 0, wrong = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        if (f.fb.depth(x, y) >= 1.0f) continue;
+        const glm::vec3 p = unproject(f.fb, cam, x, y);
+        if (std::abs(p.y) > 1e-3f) continue;   // floor points only
+        float margin = 0.0f;
+        const bool shadowed = segment_hits_box(p, s.light.position, centre - half, centre + half, margin);
+        if (margin < 0.05f) continue;
+        ++checked;
+        if ((f.fb.stencil(x, y) != 0) != shadowed) ++wrong;
+      }
+    EXPECT_GT(checked, 5000);
+    EXPECT_EQ(wrong, 0);
+  }
+}
+
+namespace {
+
+// Floor + one caster, camera looking down at the floor from the side, a light given.
+struct BoxScene {
+  scene::Scene s;
+  glm::vec3 half{1.0f, 0.5f, 1.0f}, centre{0.0f, 2.0f, 0.0f};
+};
+
+BoxScene box_scene(scene::Mesh caster) {
+  BoxScene b;
+  b.s.objects.push_back({scene::make_plane(40.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+  b.s.objects.push_back({std::move(caster), glm::translate(glm::mat4(1.0f), b.centre), glm::vec3(0.5f), true});
+  b.s.camera.eye = glm::vec3(0.5f, 9.0f, 9.0f);
+  b.s.camera.target = glm::vec3(0.0f, 0.0f, 0.0f);
+  return b;
+}
+
+// Compares the stencil mask of every far/extrusion/counting variant with a CPU oracle
+// `shadowed(p)` on floor pixels whose answer is at least `margin` away from changing.
+template <class Oracle>
+void expect_mask(const PreparedScene& ps, int w, int h, Oracle shadowed, int min_checked, int* shadowed_count = nullptr) {
+  for (auto counting : {VolumeCounting::ZFail, VolumeCounting::ZPass})
+    for (auto ex : {Extrusion::Cpu, Extrusion::Gs}) {
+      SCOPED_TRACE(testing::Message() << "zfail " << (counting == VolumeCounting::ZFail) << " gs " << (ex == Extrusion::Gs));
+      ShadowVolumeSettings cfg;
+      cfg.counting = counting;
+      cfg.extrusion = ex;
+      const SvFrame f = render_sv(ps, cfg, w, h);
+      const CameraMatrices cam = camera_matrices_infinite(ps.camera, w, h);
+      int checked = 0, wrong = 0, dark = 0;
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          if (f.fb.depth(x, y) >= 1.0f) continue;
+          const glm::vec3 p = unproject(f.fb, cam, x, y);
+          if (std::abs(p.y) > 1e-3f) continue;   // floor points only
+          float margin = 0.0f;
+          const bool in = shadowed(p, margin);
+          if (margin < 0.05f) continue;
+          ++checked;
+          dark += in;
+          if ((f.fb.stencil(x, y) != 0) != in) ++wrong;
+        }
+      EXPECT_GT(checked, min_checked);
+      EXPECT_EQ(wrong, 0);
+      if (shadowed_count) *shadowed_count = dark;
+    }
+}
+
+scene::Mesh without_faces(scene::Mesh m, glm::vec3 drop_normal) {
+  scene::Mesh out = m;
+  out.indices.clear();
+  for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+    const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]], c = m.positions[m.indices[t + 2]];
+    if (glm::dot(glm::normalize(glm::cross(b - a, c - a)), drop_normal) > 0.9f) continue;
+    out.indices.insert(out.indices.end(), {m.indices[t], m.indices[t + 1], m.indices[t + 2]});
+  }
+  return out;
+}
+
+}  // namespace
+
+// Directional light (report 2.3: the light at infinity, w = 0): the volume is the box swept
+// along the light's direction, every point whose ray against the direction meets the box.
+TEST(ShadowVolume, DirectionalLightShadowIsTheBoxSweptAlongTheDirection) {
+  BoxScene b = box_scene(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)));
+  b.s.light.type = scene::LightType::Directional;
+  b.s.light.direction = glm::normalize(glm::vec3(0.6f, -1.0f, 0.3f));
+  const PreparedScene ps = prepare(b.s);
+  const glm::vec3 to_light = -b.s.light.direction;
+  int dark = 0;
+  expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+    return segment_hits_box(p, p + 1000.0f * to_light, b.centre - b.half, b.centre + b.half, margin);
+  }, 5000, &dark);
+  EXPECT_GT(dark, 300);   // the shadow is in view
+}
+
+// Open casters (boundary policy, scene/adjacency.h): every unpaired edge of a light-facing
+// triangle is a silhouette, so the light-facing part's volume is closed. A box without its
+// bottom (unseen from a light above) shadows exactly like the closed box; a single card facing
+// the light casts its exact shadow.
+TEST(ShadowVolume, OpenCastersGiveClosedVolumes) {
+  const glm::vec3 light(-1.5f, 8.0f, 1.0f);
+  {
+    BoxScene b = box_scene(without_faces(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0)));
+    b.s.light.position = light;
+    const PreparedScene ps = prepare(b.s);
+    ASSERT_FALSE(ps.objects.back().closed);
+    int dark = 0;
+    expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+      return segment_hits_box(p, light, b.centre - b.half, b.centre + b.half, margin);
+    }, 5000, &dark);
+    EXPECT_GT(dark, 300);
+  }
+  {
+    // The top face alone: a card at y = 2.5 facing up, toward the light.
+    const scene::Mesh box = scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f));
+    scene::Mesh card = box;
+    card.indices.clear();
+    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) {
+      const glm::vec3 a = box.positions[box.indices[t]];
+      const glm::vec3 bb = box.positions[box.indices[t + 1]];
+      const glm::vec3 c = box.positions[box.indices[t + 2]];
+      if (glm::normalize(glm::cross(bb - a, c - a)).y > 0.9f) card.indices.insert(card.indices.end(), {box.indices[t], box.indices[t + 1], box.indices[t + 2]});
+    }
+    ASSERT_EQ(card.triangle_count(), 2u);
+    BoxScene b = box_scene(card);
+    b.s.light.position = light;
+    const PreparedScene ps = prepare(b.s);
+    // The segment from a floor point to the light crosses the card's plane y = 2.5 at q; the
+    // margin is q's distance to the card's border.
+    int dark = 0;
+    expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+      const float t = (2.5f - p.y) / (light.y - p.y);
+      const glm::vec3 q = p + t * (light - p);
+      margin = std::abs(std::min(1.0f - std::abs(q.x), 1.0f - std::abs(q.z)));
+      return std::abs(q.x) < 1.0f && std::abs(q.z) < 1.0f;
+    }, 5000, &dark);
+    EXPECT_GT(dark, 300);
+  }
+}
+
+// The documented limit of the policy: a card whose back faces the light casts no shadow (its
+// triangles are not light-facing, so nothing extrudes). Casters meant to be seen from both sides
+// must be closed or two-sided in the mesh.
+TEST(ShadowVolume, OpenCasterFacingAwayCastsNoShadowKnownLimit) {
+  const scene::Mesh box = scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f));
+  scene::Mesh card = box;
+  card.indices.clear();
+  for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) {
+    const glm::vec3 a = box.positions[box.indices[t]], b = box.positions[box.indices[t + 1]], c = box.positions[box.indices[t + 2]];
+    if (glm::normalize(glm::cross(b - a, c - a)).y < -0.9f) card.indices.insert(card.indices.end(), {box.indices[t], box.indices[t + 1], box.indices[t + 2]});
+  }
+  BoxScene b = box_scene(card);   // the bottom face: facing down, away from a light above
+  b.s.light.position = glm::vec3(-1.5f, 8.0f, 1.0f);
+  const PreparedScene ps = prepare(b.s);
+  const SvFrame f = render_sv(ps, ShadowVolumeSettings{}, 96, 72);
+  EXPECT_EQ(f.stats.silhouette_edges, 0u);
+  for (std::uint8_t v : stencil(f)) ASSERT_EQ(v, 0);
+}
+
+// Several lights add up (report 2.3: one volume and lit pass per light): the radiance target
+// of two lights is ambient + light A's term + light B's term, each shadowed by its own volumes.
+TEST(ShadowVolume, SeveralLightsAddUp) {
+  BoxScene b = box_scene(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)));
+  const PreparedScene ps = prepare(b.s);
+  scene::Light la = ps.light, lb = ps.light;
+  la.position = glm::vec3(-3.0f, 8.0f, 1.0f);
+  lb.position = glm::vec3(3.0f, 7.0f, -1.0f);
+  lb.color = glm::vec3(0.3f, 0.6f, 1.0f);
+  auto render_lights = [&](std::vector<scene::Light> ls) {
+    Pipeline p(PipelineOptions{.threads = 2});
+    Framebuffer fb = make_frame_buffer(96, 72);
+    FrameOptions fo;
+    fo.width = 96;
+    fo.height = 72;
+    PassTimes t;
+    ShadowVolumeTechnique tech;
+    tech.render(p, fb, ps, ls, ShadowVolumeSettings{}, fo, t);
+    return fb.color(2).floats();
+  };
+  const auto none = render_lights({}), a = render_lights({la}), bb = render_lights({lb}), ab = render_lights({la, lb});
+  ASSERT_EQ(ab.size(), a.size());
+  int only_a = 0, only_b = 0;
+  for (std::size_t i = 0; i < ab.size(); ++i) {
+    EXPECT_NEAR(ab[i], a[i] + bb[i] - none[i], 1e-5f) << i;
+    if (i % 4 == 0 && a[i] > none[i] + 1e-3f && bb[i] <= none[i]) ++only_a;   // lit by A, shadowed from B
+    if (i % 4 == 0 && bb[i] > none[i] + 1e-3f && a[i] <= none[i]) ++only_b;
+  }
+  EXPECT_GT(only_a, 20);   // each light's shadow shows where the other still lights
+  EXPECT_GT(only_b, 20);
+}
