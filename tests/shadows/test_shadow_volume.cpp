@@ -3,6 +3,8 @@
 // the camera inside one while z-pass inverts, and the mask matches a point-in-volume oracle.
 #include <gtest/gtest.h>
 
+#include <span>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "pipeline/image_io.h"
@@ -22,7 +24,9 @@ struct SvFrame {
   ShadowVolumeStats stats;
 };
 
-SvFrame render_sv(const PreparedScene& ps, const ShadowVolumeSettings& cfg, int w, int h, int threads = 2) {
+// Renders with the given lights (default: the scene's one light).
+SvFrame render_sv_lights(const PreparedScene& ps, std::span<const scene::Light> lights, const ShadowVolumeSettings& cfg,
+                         int w, int h, int threads = 2) {
   Pipeline p(PipelineOptions{.threads = threads});
   SvFrame f{make_frame_buffer(w, h), {}};
   FrameOptions fo;
@@ -30,10 +34,14 @@ SvFrame render_sv(const PreparedScene& ps, const ShadowVolumeSettings& cfg, int 
   fo.height = h;
   PassTimes t;
   ShadowVolumeTechnique tech;
-  const scene::Light lights[1] = {ps.light};
   tech.render(p, f.fb, ps, lights, cfg, fo, t);
   f.stats = tech.stats();
   return f;
+}
+
+SvFrame render_sv(const PreparedScene& ps, const ShadowVolumeSettings& cfg, int w, int h, int threads = 2) {
+  const scene::Light lights[1] = {ps.light};
+  return render_sv_lights(ps, lights, cfg, w, h, threads);
 }
 
 // The stencil of light 0 is the last one counted: the whole buffer.
@@ -488,15 +496,7 @@ TEST(ShadowVolume, SeveralLightsAddUp) {
   lb.position = glm::vec3(3.0f, 7.0f, -1.0f);
   lb.color = glm::vec3(0.3f, 0.6f, 1.0f);
   auto render_lights = [&](std::vector<scene::Light> ls) {
-    Pipeline p(PipelineOptions{.threads = 2});
-    Framebuffer fb = make_frame_buffer(96, 72);
-    FrameOptions fo;
-    fo.width = 96;
-    fo.height = 72;
-    PassTimes t;
-    ShadowVolumeTechnique tech;
-    tech.render(p, fb, ps, ls, ShadowVolumeSettings{}, fo, t);
-    return fb.color(2).floats();
+    return render_sv_lights(ps, ls, ShadowVolumeSettings{}, 96, 72).fb.color(2).floats();
   };
   const auto none = render_lights({}), a = render_lights({la}), bb = render_lights({lb}), ab = render_lights({la, lb});
   ASSERT_EQ(ab.size(), a.size());
