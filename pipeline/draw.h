@@ -121,6 +121,15 @@ struct PipelineOptions {
   // the 8x8 blocks whose pixel centres its edge functions can reach (exact: an edge function is
   // linear, so over a rectangle of pixel centres its maximum is at a corner).
   bool hierarchical_reject = true;
+  // Trivial accept: an 8x8 block whose pixel centres all lie inside the triangle (every edge's
+  // minimum over the block, at a corner, passes the top-left test) is rasterized without
+  // per-pixel edge tests. Exact for the same reason as hierarchical_reject; needs it on.
+  bool trivial_accept = true;
+  // Draws whose fragment shader cannot change anything (no colour output, no discard, no
+  // gl_FragDepth) with early tests: the rasterizer runs the depth / stencil test inline,
+  // without perspective weights or a fragment-stage call (shadow-map, pre-pass and stencil
+  // volume passes). Same depth z, same tests, same counts.
+  bool fast_no_shader = true;
 };
 
 namespace detail {
@@ -401,6 +410,7 @@ struct FragmentStage {
   const DrawState* st;
   Framebuffer* fb;
   bool early;                  // tests before the shader
+  bool fast_no_shader = false; // PipelineOptions::fast_no_shader applies to this draw
   int targets;                 // colour targets to write (min of outputs and attachments)
   const DrawRecord* watch_rec; // non-null when one pixel is watched
   glm::ivec2 watch{-1, -1};
@@ -495,30 +505,125 @@ inline bool rect_outside_triangle(const TriangleSetup& s, int x0, int y0, int x1
   return false;
 }
 
+// Where the pixel centres of [x0, x1] x [y0, y1] lie: all outside (rect_outside_triangle),
+// all inside (every edge's minimum over the four corner centres passes the top-left test:
+// trivial accept, when `accept` asks for it), or some of each.
+enum class RectCoverage : std::uint8_t { Outside, Partial, Inside };
+inline RectCoverage classify_rect(const TriangleSetup& s, int x0, int y0, int x1, int y1, bool accept) {
+  const std::int64_t X0 = centre_fixed(x0), X1 = centre_fixed(x1), Y0 = centre_fixed(y0), Y1 = centre_fixed(y1);
+  bool inside = accept;
+  for (int k = 0; k < 3; ++k) {
+    const std::int64_t ax0 = s.a[k] * X0, ax1 = s.a[k] * X1, by0 = s.b[k] * Y0, by1 = s.b[k] * Y1;
+    const std::int64_t base = s.c[k] + s.bias[k];
+    if (std::max(ax0, ax1) + std::max(by0, by1) + base < 0) return RectCoverage::Outside;
+    inside = inside && std::min(ax0, ax1) + std::min(by0, by1) + base >= 0;
+  }
+  return inside ? RectCoverage::Inside : RectCoverage::Partial;
+}
+
 // Rasterizes the triangle over the pixels [bx0, bx1] x [by0, by1] (inside its bounds).
-template <Varyings V, class FS>
+// kFull: the caller proved every pixel centre of the rectangle inside (no edge tests).
+template <bool kFull, Varyings V, class FS>
 void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage);
 
 template <Varyings V, class FS>
-void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, FragmentStage<V, FS>& stage, bool hierarchical) {
+void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, FragmentStage<V, FS>& stage, bool hierarchical,
+                             bool trivial_accept) {
   const TriangleSetup& s = t.s;
   const int bx0 = std::max(s.x0, tile.x), by0 = std::max(s.y0, tile.y);
   const int bx1 = std::min(s.x1, tile.x + tile.width - 1), by1 = std::min(s.y1, tile.y + tile.height - 1);
   if (bx0 > bx1 || by0 > by1) return;
-  if (!hierarchical) { raster_triangle_rect(t, bx0, by0, bx1, by1, stage); return; }
+  if (!hierarchical) { raster_triangle_rect<false>(t, bx0, by0, bx1, by1, stage); return; }
   constexpr int kBlock = 8;   // even, so blocks hold whole 2x2 quads
   for (int y = by0 & ~(kBlock - 1); y <= by1; y += kBlock)
     for (int x = bx0 & ~(kBlock - 1); x <= bx1; x += kBlock) {
       const int x0 = std::max(x, bx0), y0 = std::max(y, by0);
       const int x1 = std::min(x + kBlock - 1, bx1), y1 = std::min(y + kBlock - 1, by1);
-      if (rect_outside_triangle(s, x0, y0, x1, y1)) continue;
-      raster_triangle_rect(t, x0, y0, x1, y1, stage);
+      const RectCoverage c = classify_rect(s, x0, y0, x1, y1, trivial_accept);
+      if (c == RectCoverage::Outside) continue;
+      if (c == RectCoverage::Inside) raster_triangle_rect<true>(t, x0, y0, x1, y1, stage);
+      else raster_triangle_rect<false>(t, x0, y0, x1, y1, stage);
     }
 }
 
-template <Varyings V, class FS>
+// The fast path of PipelineOptions::fast_no_shader: the same quads, lanes, depth (z from the
+// same linear barycentrics) and tests as FragmentStage::fragment_impl with early tests and no
+// shader work, inline, with the same statistics.
+template <bool kFull, Varyings V, class FS>
+void raster_rect_no_shader(const TriangleSetup& s, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage) {
+  Framebuffer& fb = *stage.fb;
+  const DrawState& st = *stage.st;
+  const bool stencil_on = st.stencil.test && fb.has_stencil();
+  const bool depth_on = st.depth.test && fb.has_depth();
+  float* const depth = depth_on ? fb.depth_data().data() : nullptr;
+  const CompareFunc func = st.depth.func;
+  const bool depth_write = st.depth.write;
+  const std::size_t width = static_cast<std::size_t>(fb.width());
+  std::uint64_t quads = 0, frags = 0, passed = 0, sfail = 0, dfail = 0, sanitized = 0;
+  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
+  constexpr std::int64_t P = kSubPixelScale;
+  std::int64_t row[3];
+  for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
+  for (int qy = qy0; qy <= by1; qy += 2) {
+    std::int64_t e00[3] = {row[0], row[1], row[2]};
+    for (int qx = qx0; qx <= bx1; qx += 2) {
+      std::int64_t e[4][3];
+      unsigned mask = 0;
+      for (int k = 0; k < 3; ++k) {
+        e[0][k] = e00[k];
+        e[1][k] = e00[k] + s.a[k] * P;
+        e[2][k] = e00[k] + s.b[k] * P;
+        e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
+      }
+      for (int l = 0; l < 4; ++l) {
+        const int x = qx + (l & 1), y = qy + (l >> 1);
+        bool in = x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
+        if constexpr (!kFull) in = in && e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0;
+        mask |= static_cast<unsigned>(in) << l;
+      }
+      for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
+      if (!mask) continue;
+      ++quads;
+      for (int l = 0; l < 4; ++l) {
+        if (!(mask >> l & 1)) continue;
+        const int x = qx + (l & 1), y = qy + (l >> 1);
+        float lin[3];
+        linear_barycentrics(s, e[l], lin);
+        float z = interpolate_depth(s, lin);
+        ++frags;
+        if (!finalize_depth(z, st)) { ++sanitized; continue; }
+        if (!stencil_on) {
+          if (depth_on) {
+            float& d = depth[static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x)];
+            if (!compare(func, z, d)) { ++dfail; continue; }
+            if (depth_write) d = z;
+          }
+          ++passed;
+          continue;
+        }
+        const TestOutcome o = depth_stencil_test(fb, st, x, y, z, s.front_facing);
+        if (o == TestOutcome::Pass) ++passed;
+        else if (o == TestOutcome::StencilFail) ++sfail;
+        else ++dfail;
+      }
+    }
+    for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
+  }
+  DrawStats& ds = *stage.stats;
+  ds.quads += quads;
+  ds.fragments += frags;
+  ds.fragments_passed += passed;
+  ds.stencil_failed += sfail;
+  ds.depth_failed += dfail;
+  ds.values_sanitized += sanitized;
+}
+
+template <bool kFull, Varyings V, class FS>
 void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage) {
   const TriangleSetup& s = t.s;
+  if constexpr (FragmentStage<V, FS>::kOutputs == 0 && !FragmentStage<V, FS>::kMayDiscard && !FragmentStage<V, FS>::kWritesDepth) {
+    if (stage.fast_no_shader) { raster_rect_no_shader<kFull>(s, bx0, by0, bx1, by1, stage); return; }
+  }
   // Quads are aligned to even pixel coordinates (GL derivatives are per aligned 2x2 quad).
   const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
   constexpr std::int64_t P = kSubPixelScale;
@@ -538,8 +643,8 @@ void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1,
       }
       for (int l = 0; l < 4; ++l) {
         const int x = qx + (l & 1), y = qy + (l >> 1);
-        const bool in = e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0 &&
-                        x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
+        bool in = x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
+        if constexpr (!kFull) in = in && e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0;
         mask |= static_cast<unsigned>(in) << l;
       }
       for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
@@ -841,12 +946,14 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.st = &st;
     stage.fb = &fb;
     stage.early = early;
+    stage.fast_no_shader = options_.fast_no_shader && early && !watching;
     stage.targets = Stage::kOutputs;
     stage.stats = &wstats[static_cast<std::size_t>(worker)];
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
     for (const detail::BinEntry& e : bins_[ti]) {
       const auto& ch = chunks[e.chunk];
-      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage, options_.hierarchical_reject);
+      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage, options_.hierarchical_reject,
+                                                                          options_.trivial_accept);
       else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(ch.lines[e.index], tile, stage);
       else detail::raster_point_in_tile(ch.points[e.index], tile, st.raster.point_size, stage);
     }

@@ -23,7 +23,7 @@
 namespace penumbra {
 
 template <class T>
-inline bool compare(CompareFunc f, T incoming, T stored) {
+PENUMBRA_HOT_INLINE bool compare(CompareFunc f, T incoming, T stored) {
   switch (f) {
     case CompareFunc::Never: return false;
     case CompareFunc::Less: return incoming < stored;
@@ -38,7 +38,7 @@ inline bool compare(CompareFunc f, T incoming, T stored) {
 }
 
 // GL 4.6 table 17.2. Incr / Decr saturate at 255 / 0; the wrap forms wrap modulo 256.
-inline std::uint8_t apply_stencil_op(StencilOp op, std::uint8_t s, std::uint8_t ref) {
+PENUMBRA_HOT_INLINE std::uint8_t apply_stencil_op(StencilOp op, std::uint8_t s, std::uint8_t ref) {
   switch (op) {
     case StencilOp::Keep: return s;
     case StencilOp::Zero: return 0;
@@ -52,7 +52,7 @@ inline std::uint8_t apply_stencil_op(StencilOp op, std::uint8_t s, std::uint8_t 
   return s;
 }
 
-inline void stencil_update(std::uint8_t& s, StencilOp op, const StencilFaceState& f) {
+PENUMBRA_HOT_INLINE void stencil_update(std::uint8_t& s, StencilOp op, const StencilFaceState& f) {
   if (op == StencilOp::Keep) return;
   const std::uint8_t v = apply_stencil_op(op, s, f.ref);
   s = static_cast<std::uint8_t>((s & ~f.write_mask) | (v & f.write_mask));

@@ -43,6 +43,12 @@ struct PcssShadow {
   // World length of one unit of uv at light depth z.
   float uv_world(float z) const { return perspective ? 2.0f * extent * z : 2.0f * extent; }
 
+  static constexpr int kMaxGrid = 64;   // separable paths hold one row of taps on the stack
+  // Coordinate of grid column (or row) i of g over width w: what tap() computes per axis.
+  static float grid_offset(int i, int g, float w) {
+    return ((static_cast<float>(i) + 0.5f) / static_cast<float>(g) - 0.5f) * w;
+  }
+
   // Tap k of n over a square of width w (uv), grid or rotated Poisson disk.
   glm::vec2 tap(int k, int g, float w, float cs, float sn) const {
     if (!poisson) {
@@ -71,16 +77,44 @@ struct PcssShadow {
     const int taps = poisson ? std::min(G * G, 64) : G * G;
     float blocker_sum = 0.0f;
     int blockers = 0;
-    for (int k = 0; k < taps; ++k) {
-      const glm::vec2 off = tap(k, G, search_w, cs, sn);
-      const glm::vec2 uv = sc.uv + off;
-      const int x = std::clamp(static_cast<int>(std::floor(uv.x * static_cast<float>(W))), -1, W);
-      const int y = std::clamp(static_cast<int>(std::floor(uv.y * static_cast<float>(H))), -1, H);
-      if (x < 0 || y < 0 || x >= W || y >= H) continue;   // outside the map: no occluder
-      const float d = map->data()[map->index(x, y)];
-      if (d < sc.ref + glm::dot(sc.dref_duv, off)) {
-        blocker_sum += linear_depth(d);
-        ++blockers;
+    // A grid's taps are separable (tap (i, j) = (column i, row j)): column and row
+    // coordinates and texel indices are computed once each, in the same float operations as
+    // tap() and in the same tap order, so the sums are bit-identical to the per-tap loop.
+    const bool separable = !poisson && G <= kMaxGrid;
+    if (separable) {
+      float ox[kMaxGrid];
+      int tx[kMaxGrid];
+      for (int i = 0; i < G; ++i) {
+        ox[i] = grid_offset(i, G, search_w);
+        tx[i] = std::clamp(static_cast<int>(std::floor((sc.uv.x + ox[i]) * static_cast<float>(W))), -1, W);
+      }
+      for (int j = 0; j < G; ++j) {
+        const float oy = grid_offset(j, G, search_w);
+        const int y = std::clamp(static_cast<int>(std::floor((sc.uv.y + oy) * static_cast<float>(H))), -1, H);
+        if (y < 0 || y >= H) continue;   // outside the map: no occluder
+        const float* texels = map->data() + map->index(0, y);
+        for (int i = 0; i < G; ++i) {
+          const int x = tx[i];
+          if (x < 0 || x >= W) continue;
+          const float d = texels[x];
+          if (d < sc.ref + (sc.dref_duv.x * ox[i] + sc.dref_duv.y * oy)) {
+            blocker_sum += linear_depth(d);
+            ++blockers;
+          }
+        }
+      }
+    } else {
+      for (int k = 0; k < taps; ++k) {
+        const glm::vec2 off = tap(k, G, search_w, cs, sn);
+        const glm::vec2 uv = sc.uv + off;
+        const int x = std::clamp(static_cast<int>(std::floor(uv.x * static_cast<float>(W))), -1, W);
+        const int y = std::clamp(static_cast<int>(std::floor(uv.y * static_cast<float>(H))), -1, H);
+        if (x < 0 || y < 0 || x >= W || y >= H) continue;   // outside the map: no occluder
+        const float d = map->data()[map->index(x, y)];
+        if (d < sc.ref + glm::dot(sc.dref_duv, off)) {
+          blocker_sum += linear_depth(d);
+          ++blockers;
+        }
       }
     }
     if (blockers == 0 && early_out_no_blocker) return 1.0f;
@@ -101,9 +135,24 @@ struct PcssShadow {
     if (adaptive) F = std::clamp(static_cast<int>(std::ceil(filter_w / texel)), 2, F);
     const int ftaps = poisson ? std::min(F * F, 64) : F * F;
     float lit = 0.0f;
-    for (int k = 0; k < ftaps; ++k) {
-      const glm::vec2 off = tap(k, F, filter_w, cs, sn);
-      lit += compare_linear(*map, sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off));
+    if (!poisson && F <= kMaxGrid) {
+      float ox[kMaxGrid];
+      ShadowAxisTap tu[kMaxGrid];
+      for (int i = 0; i < F; ++i) {
+        ox[i] = grid_offset(i, F, filter_w);
+        tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
+      }
+      for (int j = 0; j < F; ++j) {
+        const float oy = grid_offset(j, F, filter_w);
+        const ShadowAxisTap tv = shadow_axis_tap(sc.uv.y + oy, H);
+        for (int i = 0; i < F; ++i)
+          lit += compare_linear(*map, tu[i], tv, shadow_ref(sc.ref + (sc.dref_duv.x * ox[i] + sc.dref_duv.y * oy)));
+      }
+    } else {
+      for (int k = 0; k < ftaps; ++k) {
+        const glm::vec2 off = tap(k, F, filter_w, cs, sn);
+        lit += compare_linear(*map, sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off));
+      }
     }
     return lit / static_cast<float>(ftaps);
   }

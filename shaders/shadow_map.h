@@ -131,21 +131,43 @@ inline float compare_nearest(const Texture2D& m, glm::vec2 uv, float ref) {
   return shadow_texel_lit(m, x, y, ref) ? 1.0f : 0.0f;
 }
 
-inline float compare_linear(const Texture2D& m, glm::vec2 uv, float ref) {
-  ref = shadow_ref(ref);
+// One axis of a bilinear compare: the lower texel index, the 8-bit weight of the upper one
+// (as the sampler rule quantizes it) and whether each of the two texels is inside the map.
+// A filter whose taps lie on a grid computes this once per column and once per row
+// (separable), instead of once per tap: the same floats, so the same result.
+struct ShadowAxisTap {
+  int i0 = 0;
+  float a = 0.0f, one_minus_a = 1.0f;
+  bool in0 = false, in1 = false;
+};
+inline ShadowAxisTap shadow_axis_tap(float c, int size) {
   constexpr float kScale = 256.0f, kInv = 1.0f / 256.0f, kMaxFrac = 255.0f / 256.0f;
-  const float u = shadow_scaled_coord(uv.x, m.width()) - 0.5f;
-  const float v = shadow_scaled_coord(uv.y, m.height()) - 0.5f;
-  const float fu = std::floor(u), fv = std::floor(v);
-  const int i0 = static_cast<int>(fu), j0 = static_cast<int>(fv);
-  const float a = std::min(std::floor((u - fu) * kScale) * kInv, kMaxFrac);
-  const float b = std::min(std::floor((v - fv) * kScale) * kInv, kMaxFrac);
+  const float u = shadow_scaled_coord(c, size) - 0.5f;
+  const float fu = std::floor(u);
+  ShadowAxisTap t;
+  t.i0 = static_cast<int>(fu);
+  t.a = std::min(std::floor((u - fu) * kScale) * kInv, kMaxFrac);
+  t.one_minus_a = 1.0f - t.a;
+  t.in0 = t.i0 >= 0 && t.i0 < size;
+  t.in1 = t.i0 + 1 >= 0 && t.i0 + 1 < size;
+  return t;
+}
+// Texel (x, y) inside the map (both axes in): the depth compare; outside: border depth 1, lit.
+inline bool shadow_texel_lit(const Texture2D& m, bool in, int x, int y, float ref) {
+  return !in || ref <= std::clamp(m.data()[m.index(x, y)], 0.0f, 1.0f);
+}
+// The bilinear compare from its two axes; `ref` already through shadow_ref.
+inline float compare_linear(const Texture2D& m, const ShadowAxisTap& tu, const ShadowAxisTap& tv, float ref) {
   float sum = 0.0f;
-  if (shadow_texel_lit(m, i0, j0, ref)) sum += (1.0f - a) * (1.0f - b);
-  if (shadow_texel_lit(m, i0 + 1, j0, ref)) sum += a * (1.0f - b);
-  if (shadow_texel_lit(m, i0, j0 + 1, ref)) sum += (1.0f - a) * b;
-  if (shadow_texel_lit(m, i0 + 1, j0 + 1, ref)) sum += a * b;
+  if (shadow_texel_lit(m, tu.in0 && tv.in0, tu.i0, tv.i0, ref)) sum += tu.one_minus_a * tv.one_minus_a;
+  if (shadow_texel_lit(m, tu.in1 && tv.in0, tu.i0 + 1, tv.i0, ref)) sum += tu.a * tv.one_minus_a;
+  if (shadow_texel_lit(m, tu.in0 && tv.in1, tu.i0, tv.i0 + 1, ref)) sum += tu.one_minus_a * tv.a;
+  if (shadow_texel_lit(m, tu.in1 && tv.in1, tu.i0 + 1, tv.i0 + 1, ref)) sum += tu.a * tv.a;
   return sum;
+}
+
+inline float compare_linear(const Texture2D& m, glm::vec2 uv, float ref) {
+  return compare_linear(m, shadow_axis_tap(uv.x, m.width()), shadow_axis_tap(uv.y, m.height()), shadow_ref(ref));
 }
 
 // One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.
@@ -192,6 +214,22 @@ struct PcfShadow {
           const float ref = shadow_ref(sc.ref + sc.dref_duv.x * ox + sc.dref_duv.y * oy);
           if (shadow_texel_lit(*map, x0 + i, y0 + j, ref)) sum += 1.0f;
         }
+      }
+    } else if (n <= 64) {
+      // Separable: tap (i, j) sits at uv + ((i, j) - half) * texel, so its column and row
+      // coordinates (and their floors and weights) are computed once each.
+      constexpr int kMax = 64;
+      float ox[kMax];
+      ShadowAxisTap tu[kMax];
+      for (int i = 0; i < n; ++i) {
+        ox[i] = (static_cast<float>(i) - half) * texel.x;
+        tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
+      }
+      for (int j = 0; j < n; ++j) {
+        const float oy = (static_cast<float>(j) - half) * texel.y;
+        const ShadowAxisTap tv = shadow_axis_tap(sc.uv.y + oy, H);
+        for (int i = 0; i < n; ++i)
+          sum += compare_linear(*map, tu[i], tv, shadow_ref(sc.ref + (sc.dref_duv.x * ox[i] + sc.dref_duv.y * oy)));
       }
     } else {
       for (int j = 0; j < n; ++j)
