@@ -225,6 +225,9 @@ VisibilityImage GroundTruth::visibility(const float* depth, int width, int heigh
     const glm::dvec4 w = inv * ndc;
     return glm::dvec3(w) / w.w;
   };
+  auto unproject_w = [&](int x, int y, double d) {
+    return (inv * glm::dvec4(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0)).w;
+  };
 
   auto shade_row = [&](int y) {
     RTCIntersectContext ctx;
@@ -233,8 +236,13 @@ VisibilityImage GroundTruth::visibility(const float* depth, int width, int heigh
       const std::size_t i = static_cast<std::size_t>(y) * width + x;
       const float d = depth[i];
       if (!(d < 1.0f)) continue;  // background (and NaN): visibility 1, not a surface
+      // With an infinite far plane the last float depths below 1 lie at or beyond infinity
+      // (unprojected w <= 0): no surface point exists there, so they count as background (issue 9).
+      if (!(unproject_w(x, y, d) > 0.0)) continue;
       const glm::dvec3 p = unproject(x, y, d);
-      const float d_next = d < std::nextafter(1.0f, 0.0f) ? std::nextafter(d, 2.0f) : std::nextafter(d, 0.0f);
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      float d_next = d < std::nextafter(1.0f, 0.0f) ? std::nextafter(d, 2.0f) : std::nextafter(d, 0.0f);
+      if (!(unproject_w(x, y, d_next) > 0.0)) d_next = std::nextafter(d, 0.0f);
       const double step = glm::length(unproject(x, y, d_next) - p);
       const double eps = kRelativeEpsilon * max_abs(p) + 4.0 * step;
 
@@ -271,7 +279,13 @@ VisibilityImage GroundTruth::visibility(const float* depth, int width, int heigh
         }
       }
       const glm::dvec3 offset_dir = have_normal ? n : -dir / std::max(len, 1e-30);
-      const glm::vec3 origin = glm::vec3(p + eps * offset_dir);
+      // The rasterizer's depth is that of the plane through its snapped vertices (8 sub-pixel
+      // bits), which at grazing angles is tens of depth ulps off the true surface: p can lie
+      // behind it. Where the camera ray found the surface, the origin also climbs out by p's
+      // depth below the hit (issue 9: floors self-shadowed at 17x13 and near = 10).
+      double below = 0.0;
+      if (have_normal) below = std::max(0.0, glm::dot(o + static_cast<double>(rh.ray.tfar) * dir - p, n));
+      const glm::vec3 origin = glm::vec3(p + (eps + below) * offset_dir);
       const glm::vec3 pf = glm::vec3(p);
 
       const glm::vec2 rot = options.rotate_per_pixel
