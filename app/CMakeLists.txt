@@ -8,6 +8,8 @@ add_library(penumbra_app STATIC ${APP_SOURCES})
 add_library(penumbra::app ALIAS penumbra_app)
 target_link_libraries(penumbra_app PUBLIC penumbra::shadows penumbra::scene penumbra::pipeline CLI11::CLI11
   nlohmann_json::nlohmann_json)
+# The bench's plots (app/plot.cpp) draw with OpenImageIO's ImageBufAlgo.
+target_link_libraries(penumbra_app PRIVATE OpenImageIO::OpenImageIO)
 target_include_directories(penumbra_app PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(penumbra main.cpp)

@@ -28,12 +28,10 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
+BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
+                     const BenchConfig& cfg) {
   BenchRow row;
   row.config = cfg;
-  const shadows::PreparedScene ps = shadows::prepare(sc);
-  Pipeline p(PipelineOptions{.threads = cfg.threads});
-  Framebuffer fb = shadows::make_frame_buffer(cfg.width, cfg.height);
   shadows::FrameOptions fo;
   fo.width = cfg.width;
   fo.height = cfg.height;
@@ -59,15 +57,26 @@ BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
   row.min_ms = *std::min_element(totals.begin(), totals.end());
   row.max_ms = *std::max_element(totals.begin(), totals.end());
   for (std::size_t i = 0; i < names.size(); ++i) row.pass_median_ms.emplace_back(names[i], median(passes[i]));
+  return row;
+}
+
+shadows::ErrorMetrics truth_error(const Framebuffer& fb, const shadows::VisibilityImage& truth) {
+  const auto mask = shadows::receiver_mask(truth, true);
+  return shadows::compare_visibility(fb.color(1).floats().data(), truth.visibility.data(), mask, truth.width, truth.height);
+}
+
+BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  Pipeline p(PipelineOptions{.threads = cfg.threads});
+  Framebuffer fb = shadows::make_frame_buffer(cfg.width, cfg.height);
+  BenchRow row = time_frames(p, fb, ps, sc, cfg);
   if (cfg.truth) {
     const shadows::GroundTruth gt(ps);
     const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
     const shadows::CameraMatrices cam = technique_camera(cfg.algo.algo, sc.camera, cfg.width, cfg.height);
     shadows::TraceOptions to;
     to.threads = cfg.threads;
-    const shadows::VisibilityImage truth = gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.seed, to);
-    const auto mask = shadows::receiver_mask(truth, true);
-    row.error = shadows::compare_visibility(fb.color(1).floats().data(), truth.visibility.data(), mask, cfg.width, cfg.height);
+    row.error = truth_error(fb, gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.seed, to));
   }
   return row;
 }

@@ -10,6 +10,7 @@
 #include "app/render_algo.h"
 #include "scene/scene.h"
 #include "shadows/error_metrics.h"
+#include "shadows/ground_truth.h"
 
 namespace penumbra::app {
 
@@ -35,6 +36,14 @@ struct BenchRow {
 shadows::CameraMatrices technique_camera(const std::string& algo, const scene::Camera& c, int w, int h);
 
 BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg);
+
+// run_bench's timing on the caller's pipeline and frame buffer (shadows::make_frame_buffer at
+// cfg.width x cfg.height): one warm-up frame, then cfg.frames timed ones; no truth. fb keeps the
+// last frame, so a caller (the sweep) can compare it with a ground truth it computed or cached.
+BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
+                     const BenchConfig& cfg);
+// The error of fb's visibility (target 1) against `truth`, over the pixels that receive light.
+shadows::ErrorMetrics truth_error(const Framebuffer& fb, const shadows::VisibilityImage& truth);
 
 // One JSON object: algo, scene, res, threads, frames, median_ms, min_ms, max_ms, <pass>_median_ms,
 // the technique's stats, and with the truth mae, rmse, max_err, p99, frac_over_005, frac_over_001, pixels.

@@ -4,16 +4,22 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <exception>
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "app/bench_command.h"
+#include "app/bench_sweep.h"
+#include "app/peer_command.h"
+#include "app/stress_command.h"
 #include "app/cli_common.h"
 #include "app/render_algo.h"
 #include "pipeline/draw.h"
@@ -57,6 +63,26 @@ struct BenchArgs {
   int truth_samples = 1024;
   std::string format = "json";
   app::AlgoArgs algo;
+  // The sweep (app/bench_sweep.h): without --algo, or with --sweep / --quick.
+  bool sweep = false, quick = false;
+  std::string out_dir = "out/bench";
+  std::string font = app::plot::kDefaultFont;
+  std::vector<std::string> blocks;
+  // --peer (app/peer_command.h): against Mesa llvmpipe, in alternation.
+  bool peer = false;
+  std::string peer_exe;
+  int peer_rounds = 3;
+  std::vector<std::string> peer_algos;
+  bool algo_given = false, res_given = false, truth_samples_given = false, scene_given = false, threads_given = false;
+};
+
+struct StressArgs {
+  bool quick = false;
+  int threads = 2;
+  std::string out = "bench/STRESS.md";
+  std::vector<std::string> algos;
+  std::string format = "text";
+  std::string dump;
 };
 
 struct InfoArgs {
@@ -125,7 +151,52 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
+// `penumbra bench` without --algo: the sweep over algorithms, knobs, scenes, lights,
+// resolutions and threads; --algo restricts it to one algorithm, --res puts every row at one size.
+int run_sweep(const BenchArgs& a) {
+  app::SweepOptions o;
+  o.quick = a.quick;
+  o.out_dir = a.out_dir;
+  o.frames = a.frames;
+  o.font = a.font;
+  o.blocks = a.blocks;
+  o.truth_samples = a.truth_samples_given ? a.truth_samples : 0;
+  if (a.res_given) {
+    const app::Resolution r = app::parse_resolution(a.res);
+    o.width = r.width;
+    o.height = r.height;
+  }
+  if (a.algo_given) o.algorithms = {a.algo.algo};
+  if (a.scene_given || a.threads_given)
+    std::fprintf(stderr, "penumbra: warning: the sweep chooses its own scenes and threads; --scene and --threads are ignored\n");
+  return app::sweep_command(o);
+}
+
+// `penumbra bench --peer` (issue 8): penumbra's frame times against llvmpipe's, same settings.
+int run_peer(const BenchArgs& a) {
+  if (a.scene.resolution != 0 || !a.scene.light_shape.empty() || a.scene.light_radius || !a.scene.light_size.empty() ||
+      a.scene.floor != "auto")
+    throw std::invalid_argument("--peer: the peer renders the scene as loaded by name; drop --resolution, --light-*, --floor");
+  if (a.truth || a.sweep || a.quick) throw std::invalid_argument("--peer times frames only: drop --truth, --sweep, --quick");
+  const app::Resolution r = app::parse_resolution(a.res);
+  app::PeerBenchOptions o;
+  if (!a.peer_algos.empty()) o.algorithms = a.peer_algos;
+  else if (a.algo_given) o.algorithms = {a.algo.algo};
+  o.scene_name = a.scene.scene;
+  o.width = r.width;
+  o.height = r.height;
+  o.threads = a.threads;
+  o.frames = a.frames;
+  o.rounds = a.peer_rounds;
+  o.peer_exe = app::find_peer_exe(a.peer_exe);   // a clear error before any work
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --peer: %s\n", line.c_str()); };
+  const scene::Scene sc = load(a.scene);
+  std::printf("%s", app::peer_table_markdown(app::run_peer_bench(sc, o), o).c_str());
+  return 0;
+}
+
 int run_bench(const BenchArgs& a) {
+  if (a.sweep || a.quick || !a.blocks.empty() || !a.algo_given) return run_sweep(a);
   const app::Resolution r = app::parse_resolution(a.res);
   const scene::Scene sc = load(a.scene);
   app::BenchConfig c;
@@ -156,6 +227,41 @@ std::string vec(glm::vec3 v) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "(%g, %g, %g)", double(v.x), double(v.y), double(v.z));
   return buf;
+}
+
+// The stress matrix (issue 9): report to --out (temporary name, then renamed), failures to stdout.
+int run_stress(const StressArgs& a, const std::string& command) {
+  app::StressOptions o;
+  o.quick = a.quick;
+  o.threads = a.threads;
+  o.algos = a.algos;
+  o.dump_dir = a.dump;
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra stress: %s\n", line.c_str()); };
+  const app::StressReport r = app::run_stress(o);
+  const std::filesystem::path out(a.out);
+  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
+  const std::filesystem::path tmp = out.string() + ".tmp";
+  {
+    std::FILE* f = std::fopen(tmp.string().c_str(), "wb");
+    if (!f) throw std::runtime_error(a.out + ": cannot write the stress report");
+    std::string md = app::stress_markdown(r, command);
+    std::string load = "?";
+    if (std::FILE* la = std::fopen("/proc/loadavg", "r")) {
+      char buf[64] = {};
+      if (std::fgets(buf, sizeof buf, la)) load = std::string(buf).substr(0, std::string(buf).find(' '));
+      std::fclose(la);
+    }
+    const std::time_t now = std::time(nullptr);
+    char date[32] = {};
+    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+    md.insert(md.find('\n') + 1, "\nMachine: 2-core AMD EPYC VM, Debian 12, GCC 12.2, Release build; " + std::string(date) +
+                                    "; load average (1 min) at the end of the run: " + load + ".\n");
+    const bool ok = std::fwrite(md.data(), 1, md.size(), f) == md.size();
+    if (std::fclose(f) != 0 || !ok) throw std::runtime_error(a.out + ": cannot write the stress report");
+  }
+  std::filesystem::rename(tmp, out);
+  std::printf("%s", (a.format == "json" ? app::stress_json(r) : app::stress_text(r)).c_str());
+  return r.failures() == 0 ? 0 : 1;
 }
 
 int run_info(const InfoArgs& a) {
@@ -223,7 +329,7 @@ int main(int argc, char** argv) {
   render->add_flag("--stats", ra.stats, "Print one JSON line: total_ms, <pass>_ms and the technique's counts");
 
   BenchArgs ba;
-  CLI::App* bench = app.add_subcommand("bench", "Time one configuration (median of frames) and, with --truth, its error");
+  CLI::App* bench = app.add_subcommand("bench", "Time one configuration (--algo; median of frames, with --truth its error), or without --algo sweep them all");
   bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(bench, ba.scene);
@@ -234,6 +340,28 @@ int main(int argc, char** argv) {
   bench->add_option("--truth-samples", ba.truth_samples, "Ground-truth rays per pixel")->check(CLI::Range(1, 65536))->capture_default_str();
   bench->add_option("--format", ba.format, "json (one object per line) or csv")->check(CLI::IsMember({"json", "csv"}))->capture_default_str();
   app::add_algo_options(bench, ba.algo);
+  bench->add_flag("--sweep", ba.sweep, "Run the sweep (the default without --algo; with --algo only that algorithm)");
+  bench->add_flag("--quick", ba.quick, "The reduced sweep (under 2 minutes)");
+  bench->add_option("--out-dir", ba.out_dir, "Sweep outputs: sweep.csv, sweep.md, pareto.png, growth.csv, growth.png, tables.md")
+      ->capture_default_str();
+  bench->add_option("--font", ba.font, "TrueType font of the sweep's plot labels")->capture_default_str();
+  bench->add_option("--blocks", ba.blocks, "Sweep only these blocks (repeatable)")->check(CLI::IsMember(app::sweep_blocks()));
+  bench->add_flag("--peer", ba.peer, "Time penumbra against Mesa llvmpipe (bench/penumbra_peer) in alternation; print the ratios");
+  bench->add_option("--peer-exe", ba.peer_exe, "The peer program (default: bench/penumbra_peer next to penumbra)");
+  bench->add_option("--peer-rounds", ba.peer_rounds, "--peer: rounds of alternation")->check(CLI::Range(1, 100))->capture_default_str();
+  bench->add_option("--peer-algo", ba.peer_algos, "--peer: only these algorithms (repeatable; default all shared)")
+      ->check(CLI::IsMember(app::peer_algorithms()));
+
+  StressArgs sa;
+  CLI::App* stress = app.add_subcommand("stress", "Run every algorithm through the numerical stress matrix and check its invariants");
+  stress->add_flag("--quick", sa.quick, "The reduced matrix (as the tests run it)");
+  stress->add_option("--threads", sa.threads, "Worker threads of the main render (determinism also runs 1, 2 and 3)")
+      ->check(CLI::Range(1, 256))->capture_default_str();
+  stress->add_option("--out", sa.out, "Markdown report path")->capture_default_str();
+  stress->add_option("--algo", sa.algos, "Restrict to these algorithms (repeatable)")->check(CLI::IsMember(app::algorithm_names()));
+  stress->add_option("--format", sa.format, "Standard output: text (failures and a summary) or json (one object per run)")
+      ->check(CLI::IsMember({"text", "json"}))->capture_default_str();
+  stress->add_option("--dump", sa.dump, "Also write every main render as PNGs (colour, stencil, visibility) into this folder");
 
   InfoArgs ia;
   ia.scene.floor = "off";
@@ -252,7 +380,20 @@ int main(int argc, char** argv) {
   try {
     if (*render) return run_render(ra);
     if (*info) return run_info(ia);
-    if (*bench) return run_bench(ba);
+    if (*bench) {
+      ba.algo_given = bench->count("--algo") > 0;
+      ba.res_given = bench->count("--res") > 0;
+      ba.truth_samples_given = bench->count("--truth-samples") > 0;
+      ba.scene_given = bench->count("--scene") > 0;
+      ba.threads_given = bench->count("--threads") > 0;
+      if (ba.peer) return run_peer(ba);
+      return run_bench(ba);
+    }
+    if (*stress) {
+      std::string command = "penumbra";
+      for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+      return run_stress(sa, command);
+    }
   } catch (const CLI::ValidationError& e) {
     std::fprintf(stderr, "penumbra: error: %s\n", e.what());
     return 2;

@@ -8,7 +8,17 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libembree-dev libcli11-dev libmeshoptimizer-dev
   assimp-testmodels   # real-world glTF samples for tests/scene/test_gltf_real_files
+  fonts-dejavu-core   # the TrueType font of the bench's plot labels (app/plot.h)
 )
+
+# Optional group: the Mesa llvmpipe peer of `penumbra bench --peer` (bench/peer/, issue 8).
+# Installed only with PENUMBRA_PEER=1 (e.g. `PENUMBRA_PEER=1 cmake/setup.sh`); without these
+# packages CMake skips bench/penumbra_peer and everything else builds as before.
+#   libegl-dev libgl-dev: EGL and OpenGL headers and link libraries (CMake's OpenGL EGL component)
+#   libgl1-mesa-dri libegl-mesa0: Mesa's EGL and its llvmpipe driver, to run the peer
+if [ "${PENUMBRA_PEER:-0}" = "1" ]; then
+  packages+=(libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

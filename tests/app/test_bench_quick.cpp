@@ -1,0 +1,167 @@
+// `penumbra bench --quick` on one tiny configuration (64x48, 1 frame, 16 truth rays): the sweep
+// writes a CSV with the expected columns and numeric rows, the Markdown files and both plots.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "app/bench_sweep.h"
+#include "pipeline/image_io.h"
+#include "tests/support/golden.h"
+
+using namespace penumbra;
+
+namespace {
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep)) out.push_back(cur);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(f, l);) out.push_back(l);
+  return out;
+}
+
+double number(const std::string& s, const std::string& what) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) throw std::runtime_error(what + " is not a number: '" + s + "'");
+  return v;
+}
+
+// Share of pixels that are neither white nor grey (the series' colours).
+double coloured_share(const Image& img) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i + 3 < img.pixels.size(); i += static_cast<std::size_t>(img.channels)) {
+    const float r = img.pixels[i], g = img.pixels[i + 1], b = img.pixels[i + 2];
+    if (std::max({r, g, b}) - std::min({r, g, b}) > 0.2f) ++n;
+  }
+  return double(n) / double(img.width * img.height);
+}
+
+}  // namespace
+
+TEST(BenchQuick, TinySweepWritesCsvMarkdownAndPlots) {
+  app::SweepOptions o;
+  o.quick = true;
+  o.width = 64;
+  o.height = 48;
+  o.frames = 1;
+  o.truth_samples = 16;
+  o.algorithms = {"none", "sv-zpass"};
+  o.out_dir = test_output_path("bench_quick");
+  o.log = nullptr;
+  std::filesystem::remove_all(o.out_dir);
+  const app::SweepResult r = app::run_sweep(o);
+  app::write_sweep_outputs(o, r);
+  for (const auto& row : r.rows) EXPECT_TRUE(row.failure.empty()) << row.point.key() << ": " << row.failure;
+  // The depth-keyed cache: both techniques of one camera (and both thread counts) share a truth.
+  EXPECT_GT(r.truths_reused, 0);
+
+  const std::string csv = o.out_dir + "/sweep.csv";
+  ASSERT_TRUE(std::filesystem::exists(csv));
+  const std::vector<std::string> lines = lines_of(csv);
+  ASSERT_GE(lines.size(), 2u);
+  const std::vector<std::string> header = split(lines[0], ',');
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  for (const char* name : {"groups", "algo", "scene", "res", "threads", "median_ms", "min_ms", "max_ms", "mae", "rmse", "max_err",
+                           "p99", "frac_over_005", "frac_over_001", "light", "light_radius", "triangles", "knobs"})
+    EXPECT_TRUE(col.count(name)) << "column " << name << " missing from " << lines[0];
+  ASSERT_TRUE(col.count("median_ms") && col.count("mae") && col.count("algo") && col.count("groups"));
+
+  std::set<std::string> algos;
+  std::size_t with_error = 0;
+  for (std::size_t l = 1; l < lines.size(); ++l) {
+    const std::vector<std::string> f = split(lines[l], ',');
+    ASSERT_EQ(f.size(), header.size()) << "row " << l << ": " << lines[l];
+    algos.insert(f[col["algo"]]);
+    const double med = number(f[col["median_ms"]], "median_ms"), mn = number(f[col["min_ms"]], "min_ms"),
+                 mx = number(f[col["max_ms"]], "max_ms");
+    EXPECT_GT(med, 0.0);
+    EXPECT_LE(mn, med);
+    EXPECT_LE(med, mx);
+    EXPECT_EQ(f[col["res"]].find('x') != std::string::npos, true);
+    if (!f[col["mae"]].empty()) {
+      ++with_error;
+      const double mae = number(f[col["mae"]], "mae"), rmse = number(f[col["rmse"]], "rmse"),
+                   mxe = number(f[col["max_err"]], "max_err"), p99 = number(f[col["p99"]], "p99");
+      EXPECT_GE(mae, 0.0);
+      EXPECT_LE(mae, rmse + 1e-12);  // mean <= root mean square
+      EXPECT_LE(rmse, mxe + 1e-12);
+      EXPECT_LE(p99, mxe + 1e-12);
+      EXPECT_LE(mxe, 1.0);
+    }
+  }
+  EXPECT_EQ(algos, (std::set<std::string>{"none", "sv-zpass"}));
+  EXPECT_GT(with_error, 0u);
+  // Without shadows the error is the shadowed pixels' full visibility gap: larger than volumes'.
+  double mae_none = -1, mae_sv = -1;
+  for (const auto& row : r.rows)
+    if (row.bench.error && row.point.scene == "bunny" && row.point.light == "medium" && row.point.threads == 2 &&
+        row.point.width == 64) {
+      if (row.point.algo == "none") mae_none = row.bench.error->mae;
+      if (row.point.algo == "sv-zpass" && row.bench.config.algo.extrude == "gs") mae_sv = row.bench.error->mae;
+    }
+  EXPECT_GT(mae_none, mae_sv);
+  EXPECT_GE(mae_sv, 0.0);
+
+  const std::vector<std::string> growth = lines_of(o.out_dir + "/growth.csv");
+  ASSERT_GE(growth.size(), 2u);
+  EXPECT_EQ(split(growth[0], ',')[0], "axis");
+
+  for (const char* png : {"pareto.png", "growth.png"}) {
+    const std::string path = o.out_dir + "/" + png;
+    ASSERT_TRUE(std::filesystem::exists(path)) << path;
+    const Image img = read_image(path);
+    EXPECT_GE(img.width, 800) << png;
+    EXPECT_GE(img.height, 600) << png;
+    const double share = coloured_share(img);
+    EXPECT_GT(share, 0.0002) << png << ": no series drawn";
+    EXPECT_LT(share, 0.2) << png;
+  }
+  for (const char* md : {"sweep.md", "tables.md"}) EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/" + md)) << md;
+  // Nothing left behind under a temporary name.
+  for (const auto& e : std::filesystem::directory_iterator(o.out_dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(BenchQuick, UnknownAlgorithmIsRefusedByName) {
+  app::SweepOptions o;
+  o.quick = true;
+  o.algorithms = {"raytrace"};
+  try {
+    app::sweep_plan(o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'raytrace'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BenchQuick, SharedConfigurationsRunOnce) {
+  app::SweepOptions o;
+  o.quick = true;
+  o.algorithms = {"pcf"};
+  const auto plan = app::sweep_plan(o);
+  std::set<std::string> keys;
+  for (const auto& p : plan) EXPECT_TRUE(keys.insert(p.key()).second) << "duplicate " << p.key();
+  // The default pcf row on the base configuration belongs to several blocks.
+  bool shared = false;
+  for (const auto& p : plan) shared = shared || p.groups.size() >= 3;
+  EXPECT_TRUE(shared);
+}

@@ -1,0 +1,128 @@
+// `penumbra stress` (issue 9): the reduced matrix, every algorithm, every invariant; one test per
+// axis so ctest can run them side by side. Plus the geometric helper against closed forms and the
+// report formats.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <nlohmann/json.hpp>
+
+#include "app/stress_command.h"
+#include "scene/procedural.h"
+
+using namespace penumbra;
+using namespace penumbra::app;
+
+namespace {
+
+// Runs the quick matrix's points of one axis through every algorithm and the coverage checks.
+void run_axis(const std::string& axis) {
+  const auto pts = stress_matrix(true);
+  int n = 0;
+  for (const auto& pt : pts) {
+    if (pt.axis != axis) continue;
+    ++n;
+    const StressResult c = run_coverage_point(pt, 2);
+    for (const auto& f : c.failures) ADD_FAILURE() << axis << ":" << pt.label << " [coverage] " << f;
+    for (const auto& a : algorithm_names()) {
+      const StressResult r = run_stress_point(pt, a, 2, 60.0);
+      for (const auto& f : r.failures) ADD_FAILURE() << axis << ":" << pt.label << " [" << a << "] " << f;
+    }
+  }
+  EXPECT_GT(n, 0) << "no points on axis " << axis;
+}
+
+}  // namespace
+
+TEST(StressMatrix, Scale) { run_axis("scale"); }
+TEST(StressMatrix, Light) { run_axis("light"); }
+TEST(StressMatrix, Camera) { run_axis("camera"); }
+TEST(StressMatrix, Projection) { run_axis("projection"); }
+TEST(StressMatrix, Geometry) { run_axis("geometry"); }
+TEST(StressMatrix, Resolution) { run_axis("resolution"); }
+
+TEST(StressMatrix, CoversEveryAxisOfTheIssue) {
+  std::set<std::string> axes, labels;
+  for (const auto& p : stress_matrix(true)) {
+    axes.insert(p.axis);
+    labels.insert(p.label);
+  }
+  EXPECT_EQ(axes, (std::set<std::string>{"scale", "light", "camera", "projection", "geometry", "resolution"}));
+  for (const char* l : {"0.001", "10000", "inside-volume", "inside-caster", "near-cuts-volume", "near-cuts-caster",
+                        "sv-far=clamp", "near=0.0001", "near=10", "zero-area", "t-junction-open", "needles",
+                        "edge-at-light", "long-edges", "open-quad", "three-triangle-edge", "coords-1e6", "16x16", "17x13"})
+    EXPECT_TRUE(labels.count(l) > 0) << l;
+}
+
+// A unit square caster at y = 1 (facing up) under a point light at (0, 5, 0): the volume below it
+// is the square's projection from the light, |x|, |z| < 0.5 (5 - y) / 4 for y < 1.
+TEST(StressGeometry, InShadowVolumeMatchesTheProjectedSquare) {
+  scene::Scene s;
+  scene::Object q;
+  q.mesh = scene::make_plane(1.0f, 1);
+  q.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.0f, 0.0f));
+  s.objects.push_back(q);
+  s.light.position = glm::vec3(0.0f, 5.0f, 0.0f);
+  // At y = 0 the shadow's half width is 0.625.
+  EXPECT_TRUE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, 0.0)));
+  EXPECT_TRUE(in_shadow_volume(s, glm::dvec3(0.6, 0.0, -0.6)));
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.65, 0.0, 0.0)));
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, -0.65)));
+  // Above the caster, between it and the light: outside.
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 2.0, 0.0)));
+  // Turned away from the light (facing down): an open caster facing away casts no volume.
+  s.objects[0].transform = glm::rotate(s.objects[0].transform, glm::radians(180.0f), glm::vec3(1, 0, 0));
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, 0.0)));
+  // Directional light straight down: the shadow is the square itself at every depth.
+  s.objects[0].transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.0f, 0.0f));
+  s.light.type = scene::LightType::Directional;
+  s.light.direction = glm::vec3(0.0f, -1.0f, 0.0f);
+  EXPECT_TRUE(in_shadow_volume(s, glm::dvec3(0.45, -100.0, 0.45)));
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.55, -100.0, 0.0)));
+}
+
+// The z-pass check runs only where it must hold: the points with the eye in a volume or the near
+// plane through one are recognized, the ordinary ones are not.
+TEST(StressGeometry, ZPassValidityOfCameraPoints) {
+  for (const auto& pt : stress_matrix(true)) {
+    if (pt.axis != "camera") continue;
+    const StressResult r = run_stress_point(pt, "sv-zpass", 2, 60.0);
+    const bool expect_valid = pt.label == "far" || pt.label == "close";  // near-cuts-caster: the near rectangle is inside the caster
+    EXPECT_EQ(r.zpass_valid, expect_valid) << pt.label;
+  }
+}
+
+TEST(StressReport, FormatsNameEveryRunAndFailure) {
+  StressReport r;
+  r.points = 1;
+  StressResult ok;
+  ok.axis = "scale";
+  ok.label = "1";
+  ok.algo = "pcf";
+  StressResult bad = ok;
+  bad.algo = "sv-zfail";
+  bad.failures.push_back("finite: 3 non-finite depth pixels");
+  r.results = {ok, bad};
+  EXPECT_EQ(r.failures(), 1u);
+  const std::string md = stress_markdown(r, "penumbra stress --quick");
+  EXPECT_NE(md.find("`penumbra stress --quick`"), std::string::npos);
+  EXPECT_NE(md.find("**FAIL** finite: 3 non-finite depth pixels"), std::string::npos);
+  const std::string txt = stress_text(r);
+  EXPECT_NE(txt.find("FAIL scale:1 [sv-zfail] finite: 3 non-finite depth pixels"), std::string::npos);
+  std::istringstream js(stress_json(r));
+  std::string line;
+  int lines = 0;
+  while (std::getline(js, line)) {
+    const auto j = nlohmann::json::parse(line);
+    ++lines;
+    if (lines == 2) {
+      EXPECT_FALSE(j["ok"].get<bool>());
+    }
+    if (lines == 3) {
+      EXPECT_EQ(j["failures"].get<int>(), 1);
+    }
+  }
+  EXPECT_EQ(lines, 3);
+}
