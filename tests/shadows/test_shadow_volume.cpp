@@ -394,12 +394,14 @@ void expect_mask(const PreparedScene& ps, int w, int h, Oracle shadowed, int min
     }
 }
 
-scene::Mesh without_faces(scene::Mesh m, glm::vec3 drop_normal) {
+// The mesh's triangles whose normal is (keep = true) or is not (keep = false) within ~25
+// degrees of `normal`.
+scene::Mesh faces_by_normal(const scene::Mesh& m, glm::vec3 normal, bool keep) {
   scene::Mesh out = m;
   out.indices.clear();
   for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
     const glm::vec3 a = m.positions[m.indices[t]], b = m.positions[m.indices[t + 1]], c = m.positions[m.indices[t + 2]];
-    if (glm::dot(glm::normalize(glm::cross(b - a, c - a)), drop_normal) > 0.9f) continue;
+    if ((glm::dot(glm::normalize(glm::cross(b - a, c - a)), normal) > 0.9f) != keep) continue;
     out.indices.insert(out.indices.end(), {m.indices[t], m.indices[t + 1], m.indices[t + 2]});
   }
   return out;
@@ -429,7 +431,7 @@ TEST(ShadowVolume, DirectionalLightShadowIsTheBoxSweptAlongTheDirection) {
 TEST(ShadowVolume, OpenCastersGiveClosedVolumes) {
   const glm::vec3 light(-1.5f, 8.0f, 1.0f);
   {
-    BoxScene b = box_scene(without_faces(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0)));
+    BoxScene b = box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0), false));
     b.s.light.position = light;
     const PreparedScene ps = prepare(b.s);
     ASSERT_FALSE(ps.objects.back().closed);
@@ -441,15 +443,7 @@ TEST(ShadowVolume, OpenCastersGiveClosedVolumes) {
   }
   {
     // The top face alone: a card at y = 2.5 facing up, toward the light.
-    const scene::Mesh box = scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f));
-    scene::Mesh card = box;
-    card.indices.clear();
-    for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) {
-      const glm::vec3 a = box.positions[box.indices[t]];
-      const glm::vec3 bb = box.positions[box.indices[t + 1]];
-      const glm::vec3 c = box.positions[box.indices[t + 2]];
-      if (glm::normalize(glm::cross(bb - a, c - a)).y > 0.9f) card.indices.insert(card.indices.end(), {box.indices[t], box.indices[t + 1], box.indices[t + 2]});
-    }
+    const scene::Mesh card = faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, 1, 0), true);
     ASSERT_EQ(card.triangle_count(), 2u);
     BoxScene b = box_scene(card);
     b.s.light.position = light;
@@ -471,13 +465,7 @@ TEST(ShadowVolume, OpenCastersGiveClosedVolumes) {
 // triangles are not light-facing, so nothing extrudes). Casters meant to be seen from both sides
 // must be closed or two-sided in the mesh.
 TEST(ShadowVolume, OpenCasterFacingAwayCastsNoShadowKnownLimit) {
-  const scene::Mesh box = scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f));
-  scene::Mesh card = box;
-  card.indices.clear();
-  for (std::size_t t = 0; t + 2 < box.indices.size(); t += 3) {
-    const glm::vec3 a = box.positions[box.indices[t]], b = box.positions[box.indices[t + 1]], c = box.positions[box.indices[t + 2]];
-    if (glm::normalize(glm::cross(b - a, c - a)).y < -0.9f) card.indices.insert(card.indices.end(), {box.indices[t], box.indices[t + 1], box.indices[t + 2]});
-  }
+  const scene::Mesh card = faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0), true);
   BoxScene b = box_scene(card);   // the bottom face: facing down, away from a light above
   b.s.light.position = glm::vec3(-1.5f, 8.0f, 1.0f);
   const PreparedScene ps = prepare(b.s);
