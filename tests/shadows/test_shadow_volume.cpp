@@ -306,45 +306,6 @@ bool segment_hits_box(glm::vec3 p, glm::vec3 l, glm::vec3 lo, glm::vec3 hi, floa
 
 }  // namespace
 
-// Regression (found in session 1): with the infinite far plane, points at infinity sit a few
-// float ulps inside the far plane. Clipping rounded each new vertex to float, so a vertex of a
-// far cap clipped near the horizon could land outside the far plane and the cap was cut: the
-// lit area grew from 5808 to 13348 pixels in this very view. Both far-plane variants must give
-// the shadow that a CPU segment-against-box test gives.
-TEST(ShadowVolume, InfiniteFarPlaneKeepsFarCapsNearTheHorizon) {
-  scene::Scene s;
-  s.objects.push_back({scene::make_plane(40.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
-  const glm::vec3 half(1.0f, 0.5f, 1.0f), centre(0.0f, 2.0f, 0.0f);
-  s.objects.push_back({scene::make_box_faceted(half), glm::translate(glm::mat4(1.0f), centre), glm::vec3(0.5f), true});
-  s.light.position = glm::vec3(0.95f, 2.56f, 0.1f);
-  s.camera.eye = glm::vec3(0.0f, 6.0f, 8.0f);
-  s.camera.target = glm::vec3(0.0f, 0.5f, 0.0f);
-  const PreparedScene ps = prepare(s);
-  const int w = 160, h = 120;
-  for (auto far : {VolumeFar::Infinite, VolumeFar::DepthClamp}) {
-    SCOPED_TRACE(far == VolumeFar::Infinite ? "infinite far plane" : "depth clamp");
-    ShadowVolumeSettings cfg;
-    cfg.far = far;
-    const SvFrame f = render_sv(ps, cfg, w, h);
-    write_stencil_png(test_output_path(far == VolumeFar::Infinite ? "shadow_volume/horizon_infinite_stencil.png"
-                                                                  : "shadow_volume/horizon_clamp_stencil.png"), f.fb);
-    const CameraMatrices cam = camera_matrices_infinite(ps.camera, w, h);
-    int checked = 0, wrong = 0;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        if (f.fb.depth(x, y) >= 1.0f) continue;
-        const glm::vec3 p = unproject(f.fb, cam, x, y);
-        if (std::abs(p.y) > 1e-3f) continue;   // floor points only
-        float margin = 0.0f;
-        const bool shadowed = segment_hits_box(p, s.light.position, centre - half, centre + half, margin);
-        if (margin < 0.05f) continue;
-        ++checked;
-        if ((f.fb.stencil(x, y) != 0) != shadowed) ++wrong;
-      }
-    EXPECT_GT(checked, 5000);
-    EXPECT_EQ(wrong, 0);
-  }
-}
 
 namespace {
 
@@ -365,14 +326,24 @@ BoxScene box_scene(scene::Mesh caster) {
 
 // Compares the stencil mask of every far/extrusion/counting variant with a CPU oracle
 // `shadowed(p)` on floor pixels whose answer is at least `margin` away from changing.
-template <class Oracle>
-void expect_mask(const PreparedScene& ps, int w, int h, Oracle shadowed, int min_checked, int* shadowed_count = nullptr) {
+std::vector<ShadowVolumeSettings> counting_and_extrusion_variants() {
+  std::vector<ShadowVolumeSettings> v;
   for (auto counting : {VolumeCounting::ZFail, VolumeCounting::ZPass})
     for (auto ex : {Extrusion::Cpu, Extrusion::Gs}) {
-      SCOPED_TRACE(testing::Message() << "zfail " << (counting == VolumeCounting::ZFail) << " gs " << (ex == Extrusion::Gs));
       ShadowVolumeSettings cfg;
       cfg.counting = counting;
       cfg.extrusion = ex;
+      v.push_back(cfg);
+    }
+  return v;
+}
+
+template <class Oracle>
+void expect_mask(const PreparedScene& ps, int w, int h, Oracle shadowed, int min_checked, int* shadowed_count = nullptr,
+                 const std::vector<ShadowVolumeSettings>& variants = counting_and_extrusion_variants()) {
+  for (const ShadowVolumeSettings& cfg : variants) {
+      SCOPED_TRACE(testing::Message() << "zfail " << (cfg.counting == VolumeCounting::ZFail) << " gs "
+                                      << (cfg.extrusion == Extrusion::Gs) << " infinite " << (cfg.far == VolumeFar::Infinite));
       const SvFrame f = render_sv(ps, cfg, w, h);
       const CameraMatrices cam = camera_matrices_infinite(ps.camera, w, h);
       int checked = 0, wrong = 0, dark = 0;
@@ -496,4 +467,23 @@ TEST(ShadowVolume, SeveralLightsAddUp) {
   }
   EXPECT_GT(only_a, 20);   // each light's shadow shows where the other still lights
   EXPECT_GT(only_b, 20);
+}
+
+// Regression (found in session 1): with the infinite far plane, points at infinity sit a few
+// float ulps inside the far plane. Clipping rounded each new vertex to float, so a vertex of a
+// far cap clipped near the horizon could land outside the far plane and the cap was cut: the
+// lit area grew from 5808 to 13348 pixels in this very view. Both far-plane variants must give
+// the shadow that a CPU segment-against-box test gives.
+TEST(ShadowVolume, InfiniteFarPlaneKeepsFarCapsNearTheHorizon) {
+  BoxScene b = box_scene(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)));
+  b.s.light.position = glm::vec3(0.95f, 2.56f, 0.1f);   // 0.06 above the box: volumes reach the horizon
+  b.s.camera.eye = glm::vec3(0.0f, 6.0f, 8.0f);
+  b.s.camera.target = glm::vec3(0.0f, 0.5f, 0.0f);
+  b.s.camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+  const PreparedScene ps = prepare(b.s);
+  std::vector<ShadowVolumeSettings> variants(2);
+  variants[1].far = VolumeFar::DepthClamp;
+  expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+    return segment_hits_box(p, b.s.light.position, b.centre - b.half, b.centre + b.half, margin);
+  }, 5000, nullptr, variants);
 }
