@@ -11,11 +11,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(penumbra_flags INTERFACE -Wno-float-conversion)
 endif()
 if(PENUMBRA_SANITIZE)
-  # -O1 as the sanitizers' documentation recommends: unoptimized template-heavy code (every
-  # shader, every glm call a function) runs the suite several times slower under ASan with
-  # no gain in what is found. x86-64 SSE arithmetic rounds the same at every -O level.
   target_compile_options(penumbra_flags INTERFACE
-    -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(penumbra_flags INTERFACE -fsanitize=address,undefined)
 endif()
 target_compile_definitions(penumbra_flags INTERFACE
