@@ -1,6 +1,7 @@
 // Micro-benchmarks of the raw pipeline at 1 and 2 threads: vertex rate, triangle rate for
-// small (about 10 px) and large triangles, fill rate for depth-only, shaded and stencil-only
-// passes. Run: build/bench/bench_pipeline --benchmark_min_time=0.5
+// small (about 10 px) and large triangles, a shadow-map-like depth pass (2048^2, polygon
+// offset, triangles of about 400 px: mostly 8x8 blocks an edge crosses), fill rate for
+// depth-only, shaded and stencil-only passes. Run: build/bench/bench_pipeline --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -89,6 +90,43 @@ void run_triangles(benchmark::State& state, double area, int count, bool depth) 
 }
 
 void BM_SmallTriangles(benchmark::State& state) { run_triangles<ColorFS>(state, 10.0, 20000, true); }
+
+// The shadow-map pass of the bunny scene in miniature (bench/RESULTS.md, issue 8): depth only,
+// glPolygonOffset(1.5, 64), no culling, into a 2048^2 D32F target; 4000 triangles of about
+// 400 px at random depths, so about half the fragments fail the depth test.
+void BM_ShadowMapDepth(benchmark::State& state) {
+  constexpr int kMap = 2048;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), ua(0.0f, 6.2831853f);
+  const float r = static_cast<float>(std::sqrt(400.0 / 1.3)) * 2.0f / kMap;
+  std::vector<Vtx> verts;
+  for (int i = 0; i < 4000; ++i) {
+    const float cx = u(rng) * 0.5f, cy = u(rng) * 0.5f, a0 = ua(rng);   // the central quarter, overlapping
+    for (int k = 0; k < 3; ++k) {
+      const float a = a0 + static_cast<float>(k) * 2.0943951f;
+      verts.push_back({glm::vec4(cx + r * std::cos(a), cy + r * std::sin(a), u(rng) * 0.5f, 1.0f), glm::vec3(0.5f)});
+    }
+  }
+  Pipeline p({.threads = static_cast<int>(state.range(0))});
+  FramebufferDesc d;
+  d.width = d.height = kMap;
+  d.color = {};
+  d.stencil = false;
+  Framebuffer fb(d);
+  DrawState st;
+  st.depth.test = true;
+  st.raster.polygon_offset = true;
+  st.raster.offset_factor = 1.5f;
+  st.raster.offset_units = 64.0f;
+  MeshView<Vtx> m;
+  m.vertices = verts;
+  DrawStats s;
+  for (auto _ : state) {
+    fb.clear_depth(1.0f);
+    s = p.draw(fb, st, m, PassVS{}, NullFS{});
+  }
+  state.counters["Mpix/s"] = benchmark::Counter(static_cast<double>(s.fragments) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
 void BM_LargeTriangles(benchmark::State& state) { run_triangles<ColorFS>(state, 20000.0, 200, true); }
 
 template <class FS>
@@ -123,6 +161,7 @@ void BM_FillStencilOnly(benchmark::State& state) { run_fill<NullFS>(state, false
 BENCHMARK(BM_Vertices)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_SmallTriangles)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LargeTriangles)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ShadowMapDepth)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FillDepthOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FillShaded)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_FillStencilOnly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -28,12 +29,17 @@
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "pipeline/assembly.h"
 #include "pipeline/clip.h"
 #include "pipeline/error.h"
 #include "pipeline/fragment_ops.h"
 #include "pipeline/framebuffer.h"
 #include "pipeline/geometry.h"
+#include "pipeline/hiz.h"
 #include "pipeline/raster.h"
 #include "pipeline/record.h"
 #include "pipeline/scratch.h"
@@ -106,6 +112,10 @@ struct DrawStats {
   std::uint64_t discarded = 0;
   std::uint64_t fragments_passed = 0;
   std::uint64_t values_sanitized = 0;        // NaN / Inf outputs replaced (contract 3)
+  // PipelineOptions::hierarchical_depth: 8x8 blocks decided as a whole (their fragments are
+  // still counted above, as if rasterized): all failing the depth test, or all passing it.
+  std::uint64_t blocks_depth_rejected = 0;
+  std::uint64_t blocks_depth_passed = 0;
   bool fragment_work_skipped = false;        // the draw could write nothing
 
   DrawStats& operator+=(const DrawStats& o);
@@ -130,6 +140,14 @@ struct PipelineOptions {
   // without perspective weights or a fragment-stage call (shadow-map, pre-pass and stencil
   // volume passes). Same depth z, same tests, same counts.
   bool fast_no_shader = true;
+  // Hierarchical depth (pipeline/hiz.h): an 8x8 block whose every covered fragment provably
+  // fails the depth test (or passes it) is skipped when that outcome writes nothing: no
+  // stencil op on it, no colour or depth write (for passing). Exact: the per-block depth
+  // bounds are the buffer's own min / max, the triangle's are conservative with a written
+  // precision argument, and the skipped fragments are still counted. Needs
+  // hierarchical_reject and early tests; triangles only. A tile whose first 32 queries in a
+  // draw skip under 1 in 8 stops querying for that draw (the cost side; see bench/RESULTS.md).
+  bool hierarchical_depth = true;
 };
 
 namespace detail {
@@ -278,6 +296,7 @@ class Pipeline {
   std::vector<std::uint32_t> slot_, ids_;
   ScratchStore shaded_store_;
   std::vector<ScratchStore> chunk_stores_;
+  HierarchicalDepth hiz_;      // per-block depth bounds, rebuilt lazily in each draw
 };
 
 // ---------------------------------------------------------------------------------------
@@ -416,6 +435,7 @@ struct FragmentStage {
   glm::ivec2 watch{-1, -1};
   std::vector<RecordedFragment>* watched = nullptr;
   DrawStats* stats;
+  HizContext* hiz = nullptr;   // non-null when hierarchical depth may skip blocks of this draw
 
   // One covered fragment. `quad` is null unless the shader takes derivatives.
   void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
@@ -541,81 +561,370 @@ void raster_triangle_in_tile(const RasterTriangle<V>& t, const Rect& tile, Fragm
       const int x1 = std::min(x + kBlock - 1, bx1), y1 = std::min(y + kBlock - 1, by1);
       const RectCoverage c = classify_rect(s, x0, y0, x1, y1, trivial_accept);
       if (c == RectCoverage::Outside) continue;
+      if (stage.hiz && stage.hiz->cache->skip(s, x0, y0, x1, y1, c == RectCoverage::Inside, stage.hiz->policy, *stage.stats)) continue;
       if (c == RectCoverage::Inside) raster_triangle_rect<true>(t, x0, y0, x1, y1, stage);
       else raster_triangle_rect<false>(t, x0, y0, x1, y1, stage);
     }
 }
 
-// The fast path of PipelineOptions::fast_no_shader: the same quads, lanes, depth (z from the
-// same linear barycentrics) and tests as FragmentStage::fragment_impl with early tests and no
-// shader work, inline, with the same statistics.
+// Edge values of the four lanes of the quad whose lane 0 has edge values e00 (exact int64),
+// and the lanes inside [bx0, bx1] x [by0, by1] (and inside the triangle unless kFull) as bits.
+template <bool kFull>
+PENUMBRA_HOT_INLINE unsigned quad_lanes(const TriangleSetup& s, const std::int64_t e00[3], int qx, int qy, int bx0, int by0,
+                                        int bx1, int by1, std::int64_t e[4][3]) {
+  constexpr std::int64_t P = kSubPixelScale;
+  unsigned mask = 0;
+  for (int k = 0; k < 3; ++k) {
+    e[0][k] = e00[k];
+    e[1][k] = e00[k] + s.a[k] * P;
+    e[2][k] = e00[k] + s.b[k] * P;
+    e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
+  }
+  for (int l = 0; l < 4; ++l) {
+    const int x = qx + (l & 1), y = qy + (l >> 1);
+    bool in = x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
+    if constexpr (!kFull) in = in && e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0;
+    mask |= static_cast<unsigned>(in) << l;
+  }
+  return mask;
+}
+
+// Coverage of one 8x8 block at once (issue 8): the rows of the quad-aligned block at
+// (qx0, qy0) = (bx0 & ~1, by0 & ~1) as 8-bit masks, bit i = pixel qx0 + i.
+//
+// Precision argument (32-bit steps inside a block, as llvmpipe's lp_rast_tri does): at the
+// pixel centre (qx0 + i, qy0 + j) an edge value is E = E0 + 256 (a i + b j), E0 the exact
+// int64 value at (qx0, qy0). With |a|, |b| < 2^25 (raster.h) and 0 <= i, j <= 7 the step
+// r = a i + b j has |r| < 2^29, so it is exact in int32. The top-left test E + bias >= 0 is
+// 256 r >= -(E0 + bias), i.e. (r an integer) r >= ceil(-(E0 + bias) / 256) = -floor((E0 + bias) / 256),
+// exactly r > T with T = -((E0 + bias) >> 8) - 1 (arithmetic shift = floor). Clamping T to
+// [-2^30 - 1, 2^30] changes no outcome (|r| < 2^29), so T fits int32 too, and T - b j as well.
+struct BlockCoverage {
+  int qx0 = 0, qy0 = 0;
+  std::int64_t e0[3] = {};     // exact edge values at the centre of (qx0, qy0)
+  std::uint8_t rows[8] = {};   // rows j outside [by0, by1] are 0
+};
+
+// Whether a rectangle lies in one quad-aligned 8x8 block and the triangle's steps meet the
+// precision argument above (always true after guard-band clipping; checked, not assumed).
+inline bool block_path_applies(const TriangleSetup& s, int bx0, int by0, int bx1, int by1) {
+  constexpr std::int64_t kMax = std::int64_t{1} << 25;
+  if (bx1 - (bx0 & ~1) > 7 || by1 - (by0 & ~1) > 7) return false;
+  for (int k = 0; k < 3; ++k)
+    if (s.a[k] <= -kMax || s.a[k] >= kMax || s.b[k] <= -kMax || s.b[k] >= kMax) return false;
+  return true;
+}
+
+// kSimd false: the portable reference the SSE2 path is tested against (and the path on
+// targets without SSE2). Requires block_path_applies.
+template <bool kFull, bool kSimd = true>
+inline void block_coverage(const TriangleSetup& s, int bx0, int by0, int bx1, int by1, BlockCoverage& b) {
+  b.qx0 = bx0 & ~1;
+  b.qy0 = by0 & ~1;
+  for (int k = 0; k < 3; ++k) b.e0[k] = s.edge(k, centre_fixed(b.qx0), centre_fixed(b.qy0));
+  const int lo = bx0 - b.qx0, hi = bx1 - b.qx0;
+  const unsigned cols = ((2u << hi) - 1u) & ~((1u << lo) - 1u);
+  const int j0 = by0 - b.qy0, j1 = by1 - b.qy0;
+  for (int j = 0; j < 8; ++j) b.rows[j] = 0;
+  if constexpr (kFull) {
+    for (int j = j0; j <= j1; ++j) b.rows[j] = static_cast<std::uint8_t>(cols);
+  } else {
+    std::int32_t A[3], B[3], T[3];
+    for (int k = 0; k < 3; ++k) {
+      A[k] = static_cast<std::int32_t>(s.a[k]);
+      B[k] = static_cast<std::int32_t>(s.b[k]);
+      const std::int64_t t = -((b.e0[k] + s.bias[k]) >> kSubPixelBits) - 1;
+      constexpr std::int64_t kLim = std::int64_t{1} << 30;
+      T[k] = static_cast<std::int32_t>(std::clamp(t, -kLim - 1, kLim));
+    }
+#if defined(__SSE2__)
+    if constexpr (kSimd) {
+      __m128i alo[3], ahi[3];
+      for (int k = 0; k < 3; ++k) {
+        alo[k] = _mm_setr_epi32(0, A[k], 2 * A[k], 3 * A[k]);
+        ahi[k] = _mm_add_epi32(alo[k], _mm_set1_epi32(4 * A[k]));
+      }
+      for (int j = j0; j <= j1; ++j) {
+        __m128i lo_in = _mm_set1_epi32(-1), hi_in = lo_in;
+        for (int k = 0; k < 3; ++k) {
+          const __m128i t = _mm_set1_epi32(T[k] - B[k] * j);   // a i > T - b j
+          lo_in = _mm_and_si128(lo_in, _mm_cmpgt_epi32(alo[k], t));
+          hi_in = _mm_and_si128(hi_in, _mm_cmpgt_epi32(ahi[k], t));
+        }
+        const int m = _mm_movemask_ps(_mm_castsi128_ps(lo_in)) | _mm_movemask_ps(_mm_castsi128_ps(hi_in)) << 4;
+        b.rows[j] = static_cast<std::uint8_t>(static_cast<unsigned>(m) & cols);
+      }
+      return;
+    }
+#endif
+    for (int j = j0; j <= j1; ++j) {
+      unsigned m = 0;
+      for (int i = 0; i < 8; ++i) {
+        bool in = true;
+        for (int k = 0; k < 3; ++k) in = in && A[k] * i > T[k] - B[k] * j;
+        m |= static_cast<unsigned>(in) << i;
+      }
+      b.rows[j] = static_cast<std::uint8_t>(m & cols);
+    }
+  }
+}
+
+// Set bits of an 8-bit mask, by table (baseline x86-64 has no popcnt instruction).
+inline constexpr auto kPopcount8 = [] {
+  std::array<std::uint8_t, 256> t{};
+  for (unsigned i = 0; i < 256; ++i) t[i] = static_cast<std::uint8_t>(std::popcount(i));
+  return t;
+}();
+PENUMBRA_HOT_INLINE unsigned popcount8(unsigned x) { return kPopcount8[x & 0xFFu]; }
+
+// Covered 2x2 quads of a block: quad (i, j) is covered when any of its four lanes is.
+inline std::uint64_t block_quads(const BlockCoverage& b) {
+  std::uint64_t n = 0;
+  for (int j = 0; j < 8; j += 2) {
+    const unsigned m = b.rows[j] | b.rows[j + 1];
+    n += popcount8((m | m >> 1) & 0x55u);
+  }
+  return n;
+}
+
+#if defined(__SSE2__)
+// compare() on 8 lanes at once as a bit mask: the SSE2 compares are IEEE's ordered ones, as
+// C++'s <, <=, >, >=, == (false on NaN), and cmpneq is unordered, as C++'s != (true on NaN).
+PENUMBRA_HOT_INLINE unsigned compare8(CompareFunc f, __m128 z0, __m128 z1, __m128 d0, __m128 d1) {
+  __m128 c0, c1;
+  switch (f) {
+    case CompareFunc::Never: return 0u;
+    case CompareFunc::Less: c0 = _mm_cmplt_ps(z0, d0); c1 = _mm_cmplt_ps(z1, d1); break;
+    case CompareFunc::Equal: c0 = _mm_cmpeq_ps(z0, d0); c1 = _mm_cmpeq_ps(z1, d1); break;
+    case CompareFunc::LEqual: c0 = _mm_cmple_ps(z0, d0); c1 = _mm_cmple_ps(z1, d1); break;
+    case CompareFunc::Greater: c0 = _mm_cmpgt_ps(z0, d0); c1 = _mm_cmpgt_ps(z1, d1); break;
+    case CompareFunc::NotEqual: c0 = _mm_cmpneq_ps(z0, d0); c1 = _mm_cmpneq_ps(z1, d1); break;
+    case CompareFunc::GEqual: c0 = _mm_cmpge_ps(z0, d0); c1 = _mm_cmpge_ps(z1, d1); break;
+    case CompareFunc::Always: return 0xFFu;
+    default: return 0u;
+  }
+  return static_cast<unsigned>(_mm_movemask_ps(c0) | _mm_movemask_ps(c1) << 4);
+}
+
+// std::clamp(z, lo, hi) as libstdc++ defines it, min(max(z, lo), hi) with max(a, b) = a < b ? b : a
+// and min(a, b) = b < a ? b : a, lane by lane (so -0.0 and equal bounds come out the same).
+PENUMBRA_HOT_INLINE __m128 clamp4(__m128 z, __m128 lo, __m128 hi) {
+  const __m128 lt = _mm_cmplt_ps(z, lo);
+  const __m128 m = _mm_or_ps(_mm_and_ps(lt, lo), _mm_andnot_ps(lt, z));
+  const __m128 gt = _mm_cmplt_ps(hi, m);
+  return _mm_or_ps(_mm_and_ps(gt, hi), _mm_andnot_ps(gt, m));
+}
+
+// Lanes of 4 whose bit is set in bits (bit 0 = lane 0), as all-ones.
+PENUMBRA_HOT_INLINE __m128 lane_mask4(unsigned bits) {
+  const __m128i sel = _mm_setr_epi32(1, 2, 4, 8);
+  return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(bits)), sel), sel));
+}
+#endif
+
+// The per-fragment tail of PipelineOptions::fast_no_shader: FragmentStage::fragment_impl with
+// early tests and no shader work (same finalization, tests and statistics), inline.
+struct NoShaderTarget {
+  Framebuffer& fb;
+  const DrawState& st;
+  bool stencil_on, depth_on, depth_write;
+  float* depth;
+  CompareFunc func;
+  std::size_t width;
+  std::uint64_t quads = 0, frags = 0, passed = 0, sfail = 0, dfail = 0, sanitized = 0;
+
+  NoShaderTarget(Framebuffer& f, const DrawState& s)
+      : fb(f), st(s), stencil_on(s.stencil.test && f.has_stencil()), depth_on(s.depth.test && f.has_depth()),
+        depth_write(s.depth.write), depth(depth_on ? f.depth_data().data() : nullptr), func(s.depth.func),
+        width(static_cast<std::size_t>(f.width())) {
+    // finalize_depth's clamp range.
+    if (s.raster.depth_clamp) {
+      lo = std::max(0.0f, std::min(s.viewport.near, s.viewport.far));
+      hi = std::min(1.0f, std::max(s.viewport.near, s.viewport.far));
+    }
+  }
+  float lo = 0.0f, hi = 1.0f;
+
+#if defined(__SSE2__)
+  // fragment() on the lanes `m` of 8 consecutive pixels (x0 .. x0 + 7, all inside the
+  // framebuffer and one tile) with depth z, when the stencil test is off and the depth test
+  // on: the same NaN check, clamp, compare and write, lane by lane, as bit masks. Lanes
+  // outside m are stored back unchanged.
+  PENUMBRA_HOT_INLINE void row8(int x0, int y, unsigned m, const float z[8]) {
+    float* d = depth + static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x0);
+    __m128 z0 = _mm_loadu_ps(z), z1 = _mm_loadu_ps(z + 4);
+    const unsigned nan = static_cast<unsigned>(_mm_movemask_ps(_mm_cmpunord_ps(z0, z0)) | _mm_movemask_ps(_mm_cmpunord_ps(z1, z1)) << 4) & m;
+    const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi);
+    z0 = clamp4(z0, vlo, vhi);
+    z1 = clamp4(z1, vlo, vhi);
+    const __m128 d0 = _mm_loadu_ps(d), d1 = _mm_loadu_ps(d + 4);
+    const unsigned live = m & ~nan;
+    const unsigned pass = compare8(func, z0, z1, d0, d1) & live;
+    const unsigned np = popcount8(pass), nl = popcount8(live);
+    frags += popcount8(m);
+    passed += np;
+    dfail += nl - np;
+    if (nan) [[unlikely]] sanitized += popcount8(nan);
+    if (depth_write && pass) {
+      const __m128 w0 = lane_mask4(pass & 15u), w1 = lane_mask4(pass >> 4);
+      _mm_storeu_ps(d, _mm_or_ps(_mm_and_ps(w0, z0), _mm_andnot_ps(w0, d0)));
+      _mm_storeu_ps(d + 4, _mm_or_ps(_mm_and_ps(w1, z1), _mm_andnot_ps(w1, d1)));
+    }
+  }
+#endif
+
+  PENUMBRA_HOT_INLINE void fragment(int x, int y, float z, bool front) {
+    ++frags;
+    if (!finalize_depth(z, st)) { ++sanitized; return; }
+    if (!stencil_on) {
+      if (depth_on) {
+        float& d = depth[static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x)];
+        if (!compare(func, z, d)) { ++dfail; return; }
+        if (depth_write) d = z;
+      }
+      ++passed;
+      return;
+    }
+    const TestOutcome o = depth_stencil_test(fb, st, x, y, z, front);
+    if (o == TestOutcome::Pass) ++passed;
+    else if (o == TestOutcome::StencilFail) ++sfail;
+    else ++dfail;
+  }
+
+  void flush(DrawStats& ds) const {
+    ds.quads += quads;
+    ds.fragments += frags;
+    ds.fragments_passed += passed;
+    ds.stencil_failed += sfail;
+    ds.depth_failed += dfail;
+    ds.values_sanitized += sanitized;
+  }
+};
+
+// The fast path of PipelineOptions::fast_no_shader: the same lanes, depth (z from the same
+// linear barycentrics) and tests as FragmentStage::fragment_impl with early tests and no
+// shader work, inline, with the same statistics. Within one triangle each pixel is met once
+// and its tests touch only its own depth and stencil, so the visiting order (rows of a block
+// here, quads in the int64 path) cannot change a byte.
 template <bool kFull, Varyings V, class FS>
 void raster_rect_no_shader(const TriangleSetup& s, int bx0, int by0, int bx1, int by1, FragmentStage<V, FS>& stage) {
-  Framebuffer& fb = *stage.fb;
-  const DrawState& st = *stage.st;
-  const bool stencil_on = st.stencil.test && fb.has_stencil();
-  const bool depth_on = st.depth.test && fb.has_depth();
-  float* const depth = depth_on ? fb.depth_data().data() : nullptr;
-  const CompareFunc func = st.depth.func;
-  const bool depth_write = st.depth.write;
-  const std::size_t width = static_cast<std::size_t>(fb.width());
-  std::uint64_t quads = 0, frags = 0, passed = 0, sfail = 0, dfail = 0, sanitized = 0;
-  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
+  NoShaderTarget tgt(*stage.fb, *stage.st);
   constexpr std::int64_t P = kSubPixelScale;
+  if (block_path_applies(s, bx0, by0, bx1, by1)) {
+    BlockCoverage b;
+    block_coverage<kFull>(s, bx0, by0, bx1, by1, b);
+    tgt.quads = block_quads(b);
+    // Depth of a whole row at once, the same operations per lane as linear_barycentrics and
+    // interpolate_depth: double(E) is double(E0 + 256 b j) + double(256 a i), a sum of two
+    // integers below 2^53 whose exact value E (|E| < 2^52) is a double, so the sum is exact.
+    static constexpr double kLane[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    double da[3][8];
+    for (int k = 0; k < 3; ++k) {
+      const double step = static_cast<double>(s.a[k] * P);   // |256 a i| < 2^36: exact products
+      for (int i = 0; i < 8; ++i) da[k][i] = step * kLane[i];
+    }
+#if defined(__SSE2__)
+    // Only for a block-aligned start: row8 loads and stores all 8 pixels, and from a start
+    // inside a block they would reach into the next block, possibly the next tile, which
+    // another thread owns (a lost-update race HierarchicalDepth's random soups caught).
+    const bool rows8 = !tgt.stencil_on && tgt.depth_on && (b.qx0 & 7) == 0 && b.qx0 + 8 <= stage.fb->width();
+#endif
+    // Row starts: double(E0) + j double(256 b), exact for the same reason.
+    double dr[3], db[3];
+    for (int k = 0; k < 3; ++k) { dr[k] = static_cast<double>(b.e0[k]); db[k] = static_cast<double>(s.b[k] * P); }
+    for (int j = 0; j < 8; ++j, dr[0] += db[0], dr[1] += db[1], dr[2] += db[2]) {
+      unsigned m = b.rows[j];
+      if (!m) continue;
+      float lin[3][8];
+      for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 8; ++i) lin[k][i] = static_cast<float>((dr[k] + da[k][i]) * s.inv_area2);
+      float z[8];
+      for (int i = 0; i < 8; ++i) z[i] = lin[0][i] * s.z[0] + lin[1][i] * s.z[1] + lin[2][i] * s.z[2] + s.depth_offset;
+      const int y = b.qy0 + j;
+#if defined(__SSE2__)
+      if (rows8) { tgt.row8(b.qx0, y, m, z); continue; }
+#endif
+      while (m) {
+        const int i = std::countr_zero(m);
+        m &= m - 1;
+        tgt.fragment(b.qx0 + i, y, z[i], s.front_facing);
+      }
+    }
+    tgt.flush(*stage.stats);
+    return;
+  }
+  // Rectangles larger than a block (hierarchical_reject off): int64 edge values per quad.
+  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
   std::int64_t row[3];
   for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
   for (int qy = qy0; qy <= by1; qy += 2) {
     std::int64_t e00[3] = {row[0], row[1], row[2]};
     for (int qx = qx0; qx <= bx1; qx += 2) {
       std::int64_t e[4][3];
-      unsigned mask = 0;
-      for (int k = 0; k < 3; ++k) {
-        e[0][k] = e00[k];
-        e[1][k] = e00[k] + s.a[k] * P;
-        e[2][k] = e00[k] + s.b[k] * P;
-        e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
-      }
-      for (int l = 0; l < 4; ++l) {
-        const int x = qx + (l & 1), y = qy + (l >> 1);
-        bool in = x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
-        if constexpr (!kFull) in = in && e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0;
-        mask |= static_cast<unsigned>(in) << l;
-      }
+      const unsigned mask = quad_lanes<kFull>(s, e00, qx, qy, bx0, by0, bx1, by1, e);
       for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
       if (!mask) continue;
-      ++quads;
+      ++tgt.quads;
       for (int l = 0; l < 4; ++l) {
         if (!(mask >> l & 1)) continue;
-        const int x = qx + (l & 1), y = qy + (l >> 1);
         float lin[3];
         linear_barycentrics(s, e[l], lin);
-        float z = interpolate_depth(s, lin);
-        ++frags;
-        if (!finalize_depth(z, st)) { ++sanitized; continue; }
-        if (!stencil_on) {
-          if (depth_on) {
-            float& d = depth[static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x)];
-            if (!compare(func, z, d)) { ++dfail; continue; }
-            if (depth_write) d = z;
-          }
-          ++passed;
-          continue;
-        }
-        const TestOutcome o = depth_stencil_test(fb, st, x, y, z, s.front_facing);
-        if (o == TestOutcome::Pass) ++passed;
-        else if (o == TestOutcome::StencilFail) ++sfail;
-        else ++dfail;
+        tgt.fragment(qx + (l & 1), qy + (l >> 1), interpolate_depth(s, lin), s.front_facing);
       }
     }
     for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
   }
-  DrawStats& ds = *stage.stats;
-  ds.quads += quads;
-  ds.fragments += frags;
-  ds.fragments_passed += passed;
-  ds.stencil_failed += sfail;
-  ds.depth_failed += dfail;
-  ds.values_sanitized += sanitized;
+  tgt.flush(*stage.stats);
+}
+
+// One covered quad (lanes `mask`, exact edge values e) through interpolation and the fragment stage.
+template <Varyings V, class FS>
+PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, unsigned mask, const std::int64_t e[4][3],
+                                    FragmentStage<V, FS>& stage) {
+  const TriangleSetup& s = t.s;
+  ++stage.stats->quads;
+  // Zeroed: only covered (or, for derivatives, all) lanes are computed and read, but GCC
+  // cannot follow the mask and warns (-Wuninitialized) for all-flat varyings.
+  float lin[4][3] = {}, persp[4][3] = {};
+  for (int l = 0; l < 4; ++l) {
+    if (!(mask >> l & 1) && !FragmentStage<V, FS>::kWantsQuad) continue;
+    linear_barycentrics(s, e[l], lin[l]);
+    perspective_weights(lin[l], s.inv_w, persp[l]);
+  }
+  if constexpr (FragmentStage<V, FS>::kOutputs == 0 && !FragmentStage<V, FS>::kMayDiscard && !FragmentStage<V, FS>::kWritesDepth) {
+    // No colour output and no discard: the shader cannot change anything, skip the varyings.
+    if (stage.early) {
+      for (int l = 0; l < 4; ++l) {
+        if (!(mask >> l & 1)) continue;
+        const float z = interpolate_depth(s, lin[l]);
+        const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+        stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, t.v[0], nullptr,
+                       glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+      }
+      return;
+    }
+  }
+  if constexpr (FragmentStage<V, FS>::kWantsQuad) {
+    Quad<V> q;
+    for (int l = 0; l < 4; ++l) q.lane[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+    for (int l = 0; l < 4; ++l) {
+      if (!(mask >> l & 1)) continue;
+      q.index = l;
+      const float z = interpolate_depth(s, lin[l]);
+      const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q,
+                     glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+    }
+  } else {
+    for (int l = 0; l < 4; ++l) {
+      if (!(mask >> l & 1)) continue;
+      const V in = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+      const float z = interpolate_depth(s, lin[l]);
+      const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in, nullptr,
+                     glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+    }
+  }
 }
 
 template <bool kFull, Varyings V, class FS>
@@ -624,76 +933,61 @@ void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1,
   if constexpr (FragmentStage<V, FS>::kOutputs == 0 && !FragmentStage<V, FS>::kMayDiscard && !FragmentStage<V, FS>::kWritesDepth) {
     if (stage.fast_no_shader) { raster_rect_no_shader<kFull>(s, bx0, by0, bx1, by1, stage); return; }
   }
-  // Quads are aligned to even pixel coordinates (GL derivatives are per aligned 2x2 quad).
-  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
+  // Quads are aligned to even pixel coordinates (GL derivatives are per aligned 2x2 quad),
+  // visited row by row of quads. Inside one block the coverage comes from block_coverage
+  // (no edge values for empty quads); otherwise, and for a block proved inside (kFull: no
+  // edge tests to batch), from the int64 quad_lanes. One shade_quad call site either way, so
+  // GCC keeps the fragment stage inlined as before.
   constexpr std::int64_t P = kSubPixelScale;
+  if constexpr (kFull) {
+    // Its own loop, not the shared one below with block = false: with that, GCC 12 stopped
+    // inlining the fragment stage here (+4% instructions on large shaded triangles).
+    const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
+    std::int64_t row[3];
+    for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
+    for (int qy = qy0; qy <= by1; qy += 2) {
+      std::int64_t e00[3] = {row[0], row[1], row[2]};
+      for (int qx = qx0; qx <= bx1; qx += 2) {
+        std::int64_t e[4][3];
+        const unsigned mask = quad_lanes<kFull>(s, e00, qx, qy, bx0, by0, bx1, by1, e);
+        for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
+        if (!mask) continue;
+        shade_quad(t, qx, qy, mask, e, stage);
+      }
+      for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
+    }
+    return;
+  }
+  // Rectangles of a few quads (small triangles) are cheaper per quad than a block setup.
+  const bool block = (bx1 - bx0 + 1) * (by1 - by0 + 1) > 16 && block_path_applies(s, bx0, by0, bx1, by1);
+  BlockCoverage b;
+  if (block) block_coverage<kFull>(s, bx0, by0, bx1, by1, b);
+  const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
   std::int64_t row[3];
   for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
   for (int qy = qy0; qy <= by1; qy += 2) {
     std::int64_t e00[3] = {row[0], row[1], row[2]};
+    const unsigned r0 = block ? b.rows[qy - qy0] : 0u, r1 = block ? b.rows[qy - qy0 + 1] : 0u;
+    for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
+    if (block && !(r0 | r1)) continue;
     for (int qx = qx0; qx <= bx1; qx += 2) {
-      // Edge values of the four lanes.
       std::int64_t e[4][3];
-      unsigned mask = 0;
-      for (int k = 0; k < 3; ++k) {
-        e[0][k] = e00[k];
-        e[1][k] = e00[k] + s.a[k] * P;
-        e[2][k] = e00[k] + s.b[k] * P;
-        e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
-      }
-      for (int l = 0; l < 4; ++l) {
-        const int x = qx + (l & 1), y = qy + (l >> 1);
-        bool in = x >= bx0 && x <= bx1 && y >= by0 && y <= by1;
-        if constexpr (!kFull) in = in && e[l][0] + s.bias[0] >= 0 && e[l][1] + s.bias[1] >= 0 && e[l][2] + s.bias[2] >= 0;
-        mask |= static_cast<unsigned>(in) << l;
-      }
-      for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
-      if (!mask) continue;
-      ++stage.stats->quads;
-      // Zeroed: only covered (or, for derivatives, all) lanes are computed and read, but GCC
-      // cannot follow the mask and warns (-Wuninitialized) for all-flat varyings.
-      float lin[4][3] = {}, persp[4][3] = {};
-      for (int l = 0; l < 4; ++l) {
-        if (!(mask >> l & 1) && !FragmentStage<V, FS>::kWantsQuad) continue;
-        linear_barycentrics(s, e[l], lin[l]);
-        perspective_weights(lin[l], s.inv_w, persp[l]);
-      }
-      if constexpr (FragmentStage<V, FS>::kOutputs == 0 && !FragmentStage<V, FS>::kMayDiscard && !FragmentStage<V, FS>::kWritesDepth) {
-        // No colour output and no discard: the shader cannot change anything, skip the varyings.
-        if (stage.early) {
-          for (int l = 0; l < 4; ++l) {
-            if (!(mask >> l & 1)) continue;
-            const float z = interpolate_depth(s, lin[l]);
-            const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-            stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, t.v[0], nullptr,
-                           glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
-          }
-          continue;
-        }
-      }
-      if constexpr (FragmentStage<V, FS>::kWantsQuad) {
-        Quad<V> q;
-        for (int l = 0; l < 4; ++l) q.lane[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
-        for (int l = 0; l < 4; ++l) {
-          if (!(mask >> l & 1)) continue;
-          q.index = l;
-          const float z = interpolate_depth(s, lin[l]);
-          const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-          stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q,
-                         glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+      unsigned mask;
+      if (block) {
+        const int i = qx - qx0;
+        mask = (r0 >> i & 3u) | (r1 >> i & 3u) << 2;
+        for (int k = 0; k < 3; ++k) {
+          e[0][k] = e00[k];
+          e[1][k] = e00[k] + s.a[k] * P;
+          e[2][k] = e00[k] + s.b[k] * P;
+          e[3][k] = e00[k] + (s.a[k] + s.b[k]) * P;
         }
       } else {
-        for (int l = 0; l < 4; ++l) {
-          if (!(mask >> l & 1)) continue;
-          const V in = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
-          const float z = interpolate_depth(s, lin[l]);
-          const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-          stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in, nullptr,
-                         glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
-        }
+        mask = quad_lanes<kFull>(s, e00, qx, qy, bx0, by0, bx1, by1, e);
       }
+      for (int k = 0; k < 3; ++k) e00[k] += 2 * s.a[k] * P;
+      if (mask) shade_quad(t, qx, qy, mask, e, stage);
     }
-    for (int k = 0; k < 3; ++k) row[k] += 2 * s.b[k] * P;
   }
 }
 
@@ -931,12 +1225,25 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     if (!options_.skip_empty_tiles || !bins_[i].empty()) work.push_back(i);
   stats.tiles_touched = work.size();
   stats.tiles_skipped = ntiles - work.size();
+  if (fb.clear_touched_only()) {   // Framebuffer::set_clear_touched_only: the tiles this draw may write
+    static_assert(kTileSize == Framebuffer::kTouchTile);
+    unsigned bits = (depth_writes ? Framebuffer::kTouchDepth : 0u) | (stencil_writes ? Framebuffer::kTouchStencil : 0u);
+    for (int t = 0; t < std::min(Stage::kOutputs, kMaxColorTargets); ++t)
+      if (fb.has_color(t) && st.color_mask[t].any()) bits |= 1u << t;
+    for (const std::uint32_t ti : work) fb.mark_touched(bits, tx0 + static_cast<int>(ti % tw), ty0 + static_cast<int>(ti / tw));
+  }
 
   // --- Rasterization and fragment work, one tile per task.
   const int nworkers = pool_->size();
   std::vector<DrawStats> wstats(static_cast<std::size_t>(nworkers));
   std::vector<std::vector<RecordedFragment>> watched(watching ? ntiles : 0);
   const bool early = options_.early_tests && !Stage::kMayDiscard && !Stage::kWritesDepth;
+  // Hierarchical depth (pipeline/hiz.h): what this draw may skip, and a fresh block cache.
+  HizContext hiz;
+  if (options_.hierarchical_depth && options_.hierarchical_reject && early && !watching && kind == PrimitiveKind::Triangle) {
+    hiz.policy = make_hiz_policy(st, fb, color_writes, Stage::kOutputs > 0);
+    if (hiz.policy.any()) { hiz_.begin_draw(fb); hiz.cache = &hiz_; }
+  }
   pool_->parallel_for(work.size(), [&](std::size_t wi, int worker) {
     const std::uint32_t ti = work[wi];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
@@ -949,6 +1256,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.fast_no_shader = options_.fast_no_shader && early && !watching;
     stage.targets = Stage::kOutputs;
     stage.stats = &wstats[static_cast<std::size_t>(worker)];
+    stage.hiz = hiz.cache ? &hiz : nullptr;
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
     for (const detail::BinEntry& e : bins_[ti]) {
       const auto& ch = chunks[e.chunk];

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -47,8 +48,32 @@ ColorTarget::ColorTarget(ColorFormat format, int width, int height)
 
 void ColorTarget::clear(glm::vec4 c, const Rect& rect, ColorMask mask) {
   const Rect r = intersect(rect, Rect{0, 0, width_, height_});
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x) store(x, y, c, mask);
+  if (r.empty()) return;
+  if (mask.bits != 0xF) {
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) store(x, y, c, mask);
+    return;
+  }
+  // All channels: every pixel gets the same stored value, so convert once and copy it.
+  store(r.x, r.y, c, mask);
+  const std::size_t first = static_cast<std::size_t>(r.y) * width_ + r.x;
+  if (format_ == ColorFormat::RGBA8) {
+    std::uint8_t px[4];
+    std::memcpy(px, &unorm_[first * 4], 4);
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      std::uint8_t* row = &unorm_[(static_cast<std::size_t>(y) * width_ + r.x) * 4];
+      for (int x = 0; x < r.width; ++x) std::memcpy(row + 4 * x, px, 4);
+    }
+    return;
+  }
+  const int n = channels();
+  float px[4];
+  std::memcpy(px, &float_[first * n], sizeof(float) * n);
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    float* row = &float_[(static_cast<std::size_t>(y) * width_ + r.x) * n];
+    for (int x = 0; x < r.width; ++x)
+      for (int k = 0; k < n; ++k) row[x * n + k] = px[k];
+  }
 }
 
 Framebuffer::Framebuffer(const FramebufferDesc& desc) : width_(desc.width), height_(desc.height) {
@@ -69,12 +94,75 @@ Rect Framebuffer::clear_rect(const DrawState* state) const {
   return bounds();
 }
 
+void Framebuffer::set_clear_touched_only(bool on) {
+  track_touched_ = on;
+  touch_tiles_x_ = (width_ + kTouchTile - 1) / kTouchTile;
+  touch_tiles_y_ = (height_ + kTouchTile - 1) / kTouchTile;
+  for (Touched& t : touched_) {
+    t.known = false;
+    t.tiles.assign(on ? static_cast<std::size_t>(touch_tiles_x_) * touch_tiles_y_ : 0, 0);
+  }
+}
+
+void Framebuffer::mark_all_touched() {
+  for (Touched& t : touched_) t.known = false;
+}
+
+bool Framebuffer::touched_only(int a, const std::array<std::uint32_t, 4>& value, std::vector<Rect>& out) {
+  if (!track_touched_) return false;
+  Touched& t = touched_[a];
+  if (!t.known || t.value != value) {
+    // A whole clear follows: from now on every tile holds `value` until marked.
+    t.known = true;
+    t.value = value;
+    std::fill(t.tiles.begin(), t.tiles.end(), std::uint8_t{0});
+    tiles_cleared_ += t.tiles.size();
+    return false;
+  }
+  out.clear();
+  for (int ty = 0; ty < touch_tiles_y_; ++ty)
+    for (int tx = 0; tx < touch_tiles_x_; ++tx) {
+      std::uint8_t& f = t.tiles[static_cast<std::size_t>(ty) * touch_tiles_x_ + tx];
+      if (!f) continue;
+      f = 0;
+      out.push_back(intersect(bounds(), Rect{tx * kTouchTile, ty * kTouchTile, kTouchTile, kTouchTile}));
+    }
+  tiles_cleared_ += out.size();
+  return true;
+}
+
+void Framebuffer::mark_rect(int a, const Rect& r) {
+  if (!track_touched_ || r.empty()) return;
+  for (int ty = r.y / kTouchTile; ty <= (r.y + r.height - 1) / kTouchTile; ++ty)
+    for (int tx = r.x / kTouchTile; tx <= (r.x + r.width - 1) / kTouchTile; ++tx)
+      touched_[a].tiles[static_cast<std::size_t>(ty) * touch_tiles_x_ + tx] = 1;
+}
+
+namespace {
+std::array<std::uint32_t, 4> clear_bits(const void* v, std::size_t n) {
+  std::array<std::uint32_t, 4> b{};
+  std::memcpy(b.data(), v, n);
+  return b;
+}
+bool whole(const Rect& r, int w, int h) { return r.x == 0 && r.y == 0 && r.width == w && r.height == h; }
+}  // namespace
+
 void Framebuffer::clear_color(int target, glm::vec4 c, const DrawState* state) {
   // Validate the target before reading its mask: color_mask[target] is out of bounds for a
   // bad index (glClearBufferfv with a bad draw buffer is an error, GL 4.6 §17.4.3.1).
   ColorTarget& t = color(target);
   const ColorMask mask = state ? state->color_mask[target] : ColorMask{};
-  t.clear(c, clear_rect(state), mask);
+  const Rect r = clear_rect(state);
+  const bool full = mask.bits == 0xF && whole(r, width_, height_);
+  if (full && track_touched_) {
+    std::vector<Rect> tiles;
+    if (touched_only(target, clear_bits(&c, sizeof(c)), tiles)) {
+      for (const Rect& tr : tiles) t.clear(c, tr, mask);
+      return;
+    }
+  }
+  t.clear(c, r, mask);
+  if (!full) mark_rect(target, r);
 }
 
 void Framebuffer::clear_depth(float d, const DrawState* state) {
@@ -83,19 +171,43 @@ void Framebuffer::clear_depth(float d, const DrawState* state) {
   // Depth clear values are clamped to [0, 1] (glClearDepth); NaN clears to 1.
   const float v = std::isnan(d) ? 1.0f : std::clamp(d, 0.0f, 1.0f);
   const Rect r = clear_rect(state);
-  for (int y = r.y; y < r.y + r.height; ++y)
-    std::fill_n(depth_.begin() + static_cast<std::ptrdiff_t>(index(r.x, y)), r.width, v);
+  const bool full = whole(r, width_, height_);
+  auto fill = [&](const Rect& q) {
+    for (int y = q.y; y < q.y + q.height; ++y)
+      std::fill_n(depth_.begin() + static_cast<std::ptrdiff_t>(index(q.x, y)), q.width, v);
+  };
+  if (full && track_touched_) {
+    std::vector<Rect> tiles;
+    if (touched_only(kMaxColorTargets, clear_bits(&v, sizeof(v)), tiles)) {
+      for (const Rect& tr : tiles) fill(tr);
+      return;
+    }
+  }
+  fill(r);
+  if (!full) mark_rect(kMaxColorTargets, r);
 }
 
 void Framebuffer::clear_stencil(std::uint8_t s, const DrawState* state) {
   if (!has_stencil()) return;
   const std::uint8_t mask = state ? state->stencil.front.write_mask : 0xFF;
   const Rect r = clear_rect(state);
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x) {
-      std::uint8_t& v = stencil_[index(x, y)];
-      v = static_cast<std::uint8_t>((v & ~mask) | (s & mask));
+  const bool full = mask == 0xFF && whole(r, width_, height_);
+  auto fill = [&](const Rect& q) {
+    for (int y = q.y; y < q.y + q.height; ++y)
+      for (int x = q.x; x < q.x + q.width; ++x) {
+        std::uint8_t& v = stencil_[index(x, y)];
+        v = static_cast<std::uint8_t>((v & ~mask) | (s & mask));
+      }
+  };
+  if (full && track_touched_) {
+    std::vector<Rect> tiles;
+    if (touched_only(kMaxColorTargets + 1, clear_bits(&s, sizeof(s)), tiles)) {
+      for (const Rect& tr : tiles) fill(tr);
+      return;
     }
+  }
+  fill(r);
+  if (!full && mask != 0) mark_rect(kMaxColorTargets + 1, r);
 }
 
 }  // namespace penumbra

@@ -89,16 +89,54 @@ class Framebuffer {
   void clear_depth(float d, const DrawState* state = nullptr);
   void clear_stencil(std::uint8_t s, const DrawState* state = nullptr);
 
+  // Clearing only what was touched (issue 8; off by default, a switch of design contract 4).
+  // When on, the framebuffer keeps per attachment which 64x64 tiles may differ from the value
+  // of its last full clear (whole buffer, all channels); a full clear to that same value then
+  // rewrites only those tiles, with the same bytes as a whole clear. Pipeline::draw marks the
+  // tiles it rasterizes for every attachment the draw can write; partial clears mark their
+  // rectangle. Code that writes the buffers directly (depth(x, y) = ..., depth_data(),
+  // color(i).store(...)) must call mark_all_touched() afterwards, or leave the switch off.
+  void set_clear_touched_only(bool on);
+  bool clear_touched_only() const { return track_touched_; }
+  void mark_all_touched();
+  // Attachment bits for mark_touched: colour target i is bit i.
+  static constexpr unsigned kTouchDepth = 1u << kMaxColorTargets, kTouchStencil = kTouchDepth << 1;
+  static constexpr int kTouchTile = 64;
+  // Tile (tx, ty) of kTouchTile pixels may have been written in the attachments of `bits`.
+  void mark_touched(unsigned bits, int tx, int ty) {
+    if (!track_touched_) return;
+    const std::size_t i = static_cast<std::size_t>(ty) * touch_tiles_x_ + static_cast<std::size_t>(tx);
+    for (int a = 0; a < kAttachments; ++a)
+      if (bits >> a & 1u) touched_[a].tiles[i] = 1;
+  }
+  // Tiles rewritten by full clears of this framebuffer so far (for the tests and the bench).
+  std::uint64_t tiles_cleared() const { return tiles_cleared_; }
+
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width_ + x; }
 
  private:
   Rect clear_rect(const DrawState* state) const;
   [[noreturn]] static void throw_no_color(int i);
 
+  static constexpr int kAttachments = kMaxColorTargets + 2;
+  struct Touched {
+    bool known = false;                  // value holds the last full clear's, tiles are tracked
+    std::array<std::uint32_t, 4> value{};   // bits of that clear value
+    std::vector<std::uint8_t> tiles;     // 1 = may differ from value
+  };
+  // A full clear of attachment a to `value`: true when only the touched tiles need it
+  // (they are listed in `out` and forgotten); false when the whole buffer must be cleared.
+  bool touched_only(int a, const std::array<std::uint32_t, 4>& value, std::vector<Rect>& out);
+  void mark_rect(int a, const Rect& r);
+
   int width_ = 0, height_ = 0;
   std::array<std::optional<ColorTarget>, kMaxColorTargets> color_;
   std::vector<float> depth_;
   std::vector<std::uint8_t> stencil_;
+  bool track_touched_ = false;
+  int touch_tiles_x_ = 0, touch_tiles_y_ = 0;
+  std::array<Touched, kAttachments> touched_;
+  std::uint64_t tiles_cleared_ = 0;
 };
 
 // Intersection of two rectangles (empty when they do not overlap).

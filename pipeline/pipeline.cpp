@@ -24,6 +24,8 @@ DrawStats& DrawStats::operator+=(const DrawStats& o) {
   discarded += o.discarded;
   fragments_passed += o.fragments_passed;
   values_sanitized += o.values_sanitized;
+  blocks_depth_rejected += o.blocks_depth_rejected;
+  blocks_depth_passed += o.blocks_depth_passed;
   fragment_work_skipped = fragment_work_skipped || o.fragment_work_skipped;
   return *this;
 }

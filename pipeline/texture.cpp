@@ -1,8 +1,10 @@
 // Texture storage, format conversion and the cube-map face rule.
 #include "pipeline/texture.h"
 
+#include <cassert>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -96,10 +98,14 @@ void Texture2D::copy_depth(const Framebuffer& fb) {
                                 std::to_string(fb.height()) + " framebuffer has no depth buffer");
   if (format_ != TextureFormat::Depth32F || width_ != fb.width() || height_ != fb.height())
     *this = Texture2D(TextureFormat::Depth32F, fb.width(), fb.height());
-  // Same row order (row 0 = bottom) on both sides, so this is a straight copy; sanitize
-  // anyway so a texture never holds NaN even if a buffer was poked directly.
+  // Same row order (row 0 = bottom) on both sides, so this is a straight copy. The depth
+  // buffer is finite and in [0, 1] by contract 3 (clears clamp, fragments pass
+  // finalize_depth), so no texel needs sanitizing; Debug builds check that nobody broke it.
   const std::vector<float>& src = fb.depth_data();
-  for (std::size_t i = 0; i < src.size(); ++i) data_[i] = sanitize(src[i]);
+  std::memcpy(data_.data(), src.data(), src.size() * sizeof(float));
+#ifndef NDEBUG
+  for (const float d : src) assert(std::isfinite(d) && "contract 3: the depth buffer holds no NaN or Inf");
+#endif
 }
 
 Texture2D Texture2D::from_color(const ColorTarget& target) {
