@@ -1,6 +1,7 @@
 // The bench sweep: plan (blocks, deduplicated), run (scene by scene, truth cached by depth
 // buffer), and its outputs (CSV, Markdown, Pareto and growth plots, the report's tables).
 #include "app/bench_sweep.h"
+#include "app/bench_skips.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,7 +23,7 @@
 namespace penumbra::app {
 
 const std::vector<std::string>& sweep_blocks() {
-  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2"};
+  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2", "skips"};
   return k;
 }
 
@@ -333,7 +334,7 @@ SweepResult run_sweep(const SweepOptions& o) {
         Framebuffer fb = shadows::make_frame_buffer(p.width, p.height);
         row.bench = time_frames(*pl, fb, *ps, sc, cfg);
         if (p.truth) {
-          const shadows::CameraMatrices cam = technique_camera(p.algo, sc.camera, p.width, p.height);
+          const shadows::CameraMatrices cam = technique_camera(p.algo, ps->camera, p.width, p.height);
           const auto& depth = fb.depth_data();
           std::uint64_t h = fnv1a(depth.data(), depth.size() * sizeof(float));
           h = fnv1a(&cam.view_projection, sizeof cam.view_projection, h);
@@ -342,7 +343,7 @@ SweepResult run_sweep(const SweepOptions& o) {
           auto it = truths.find(key);
           if (it == truths.end()) {
             if (!gt) gt = std::make_unique<shadows::GroundTruth>(*ps);
-            const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(*ps).centre());
+            const shadows::AreaLight light = shadows::area_light_from(ps->light, shadows::caster_bounds(*ps).centre());
             shadows::TraceOptions to;
             to.threads = 0;  // every core: the truth is not what is being timed
             const auto t0 = std::chrono::steady_clock::now();
@@ -768,9 +769,30 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
 }
 
 int sweep_command(const SweepOptions& o) {
+  // The skips block (app/bench_skips.h) times pairs, not sweep rows: it runs on its own, and
+  // the sweep proper only when some other block is wanted.
+  const bool skips = o.blocks.empty() || std::find(o.blocks.begin(), o.blocks.end(), "skips") != o.blocks.end();
+  const bool sweep = o.blocks.empty() || std::any_of(o.blocks.begin(), o.blocks.end(), [](const std::string& b) { return b != "skips"; });
+  std::size_t failed = 0;
+  if (skips) {
+    const SkipsResult sr = run_skips(o);
+    const std::vector<std::string> files = write_skips_outputs(o, sr);
+    std::size_t differ = 0, bad = 0;
+    for (const SkipRow& row : sr.rows) {
+      bad += row.failure.empty() ? 0 : 1;
+      differ += row.failure.empty() && !row.image_identical ? 1 : 0;
+      if (!row.failure.empty()) std::fprintf(stderr, "penumbra: error: skip %s on %s failed: %s\n", row.name.c_str(), row.algo.c_str(), row.failure.c_str());
+      else if (!row.image_identical)
+        std::fprintf(stderr, "penumbra: error: skip %s on %s changes the image (contract 4)\n", row.name.c_str(), row.algo.c_str());
+    }
+    std::printf("penumbra bench: skips block, %zu rows (%zu failed, %zu with a different image), %.0f s\n", sr.rows.size(), bad,
+                differ, sr.seconds);
+    for (const auto& f : files) std::printf("  wrote %s\n", f.c_str());
+    failed += bad + differ;
+    if (!sweep) return failed ? 1 : 0;
+  }
   const SweepResult r = run_sweep(o);
   const std::vector<std::string> files = write_sweep_outputs(o, r);
-  std::size_t failed = 0;
   for (const SweepRow& row : r.rows) failed += row.failure.empty() ? 0 : 1;
   std::printf("penumbra bench: %s sweep, %zu rows (%zu failed), %d truths traced, %d reused, %.0f s, load %s -> %s\n",
               o.quick ? "quick" : "full", r.rows.size(), failed, r.truths_traced, r.truths_reused, r.seconds, r.load_before.c_str(),

@@ -46,6 +46,8 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
       ->check(CLI::Range(0.0625f, 1.0f))->capture_default_str();
   cmd->add_flag("--no-wedge-plane-rejection", a.no_wedge_plane_rejection,
                 "wedges: run the coverage for every wedge fragment (the skip's image is identical)");
+  cmd->add_flag("--no-caster-culling", a.no_caster_culling,
+                "Shadow volumes: extrude every caster, also those whose volume cannot reach the view (the skip's image is identical)");
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
 }
 
@@ -80,6 +82,7 @@ shadows::ShadowVolumeSettings volume_settings(const AlgoArgs& a) {
   s.counting = a.algo == "sv-zpass" ? shadows::VolumeCounting::ZPass : shadows::VolumeCounting::ZFail;
   s.extrusion = a.extrude == "cpu" ? shadows::Extrusion::Cpu : shadows::Extrusion::Gs;
   s.far = a.sv_far == "clamp" ? shadows::VolumeFar::DepthClamp : shadows::VolumeFar::Infinite;
+  s.cull_casters = !a.no_caster_culling;
   return s;
 }
 
@@ -87,17 +90,18 @@ void add_volume_stats(FrameStats& st, const shadows::ShadowVolumeStats& v) {
   st.values.emplace_back("silhouette_edges", static_cast<double>(v.silhouette_edges));
   st.values.emplace_back("volume_triangles", static_cast<double>(v.volume_triangles));
   st.values.emplace_back("stencil_fragments", static_cast<double>(v.stencil_fragments));
+  st.values.emplace_back("culled_casters", static_cast<double>(v.culled_casters));
 }
 
 }  // namespace
 
-void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
+void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& /*sc*/,
                       const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats) {
   if (a.algo == "none") {
     shadows::render_unshadowed(p, fb, ps, o, t);
   } else if (a.algo == "shadowmap" || a.algo == "pcf" || a.algo == "pcss") {
     static thread_local shadows::ShadowMapTechnique tech;
-    tech.render(p, fb, ps, map_settings(a, sc.light), o, t);
+    tech.render(p, fb, ps, map_settings(a, ps.light), o, t);
   } else if (a.algo == "sv-zpass" || a.algo == "sv-zfail") {
     static thread_local shadows::ShadowVolumeTechnique tech;
     const scene::Light lights[1] = {ps.light};
@@ -111,8 +115,8 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     s.source = a.accum_source == "maps" ? shadows::AccumSource::ShadowMaps : shadows::AccumSource::ShadowVolumes;
     s.volumes = volume_settings(a);
     s.volumes.counting = shadows::VolumeCounting::ZFail;
-    s.maps = map_settings(a, sc.light);
-    const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
+    s.maps = map_settings(a, ps.light);
+    const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
     tech.render(p, fb, ps, light, s, o, t);
     stats.values.emplace_back("samples", static_cast<double>(a.samples));
   } else if (a.algo == "wedges") {
@@ -124,7 +128,7 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     s.wedge_plane_rejection = !a.no_wedge_plane_rejection;
     // The scene's light (with --light-shape / --light-radius / --light-size applied), aimed at the
     // casters as for accum and the ground truth: all three see the same emitter.
-    const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
+    const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
     tech.render(p, fb, ps, light, s, o, t);
     const shadows::PenumbraWedgeStats& w = tech.stats();
     stats.values.emplace_back("silhouette_edges", static_cast<double>(w.silhouette_edges));

@@ -34,6 +34,7 @@ struct AlgoArgs {
   std::string coverage = "exact";           // wedges: exact|lut
   float visibility_scale = 1.0f;            // wedges: visibility buffer / frame, (0, 1]
   bool no_wedge_plane_rejection = false;    // wedges: disable the wedge-plane skip (same image)
+  bool no_caster_culling = false;          // sv-*, accum: a volume for every caster (same image)
   std::uint32_t seed = 1;
 };
 
@@ -47,7 +48,9 @@ struct FrameStats {
   std::vector<std::pair<std::string, double>> values;
 };
 
-// Renders one frame of `algo` into fb (made by shadows::make_frame_buffer).
+// Renders one frame of `algo` into fb (made by shadows::make_frame_buffer). Every technique
+// reads the prepared scene only (its camera and light carry the floating origin of
+// shadows::prepare); `sc`, the scene ps was prepared from, is kept for callers' symmetry.
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                       const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats);
 

@@ -1,0 +1,261 @@
+// The skips block of the bench: each skip on and off, alternating, same frame bytes.
+#include "app/bench_skips.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "scene/load.h"
+
+namespace penumbra::app {
+
+const std::vector<SkipSwitch>& skip_switches() {
+  using P = PipelineOptions;
+  using A = AlgoArgs;
+  static const std::vector<SkipSwitch> k = {
+      {"skip_empty_tiles", "visit only 64x64 tiles whose bin is non-empty", "pcf", {}, [](P& p, A&) { p.skip_empty_tiles = false; },
+       "PipelineOptions::skip_empty_tiles = false"},
+      {"hierarchical_reject", "bin / rasterize only tiles and 8x8 blocks the edge functions can reach", "pcf", {},
+       [](P& p, A&) { p.hierarchical_reject = false; p.trivial_accept = false; },
+       "PipelineOptions::hierarchical_reject = false (and trivial_accept: it needs it)"},
+      {"trivial_accept", "8x8 blocks wholly inside a triangle skip the per-pixel edge tests", "pcf", {},
+       [](P& p, A&) { p.trivial_accept = false; }, "PipelineOptions::trivial_accept = false"},
+      {"early_tests", "depth / stencil test before the fragment shader (early and stencil rejection)", "sv-zfail", {},
+       [](P& p, A&) { p.early_tests = false; }, "PipelineOptions::early_tests = false"},
+      {"early_tests", "depth test before the fragment shader (early depth rejection)", "pcss", {},
+       [](P& p, A&) { p.early_tests = false; }, "PipelineOptions::early_tests = false"},
+      {"hierarchical_depth", "8x8 blocks that provably all fail (or pass) the depth test decided as a whole", "sv-zfail", {},
+       [](P& p, A&) { p.hierarchical_depth = false; }, "PipelineOptions::hierarchical_depth = false"},
+      {"hierarchical_depth", "8x8 blocks that provably all fail (or pass) the depth test decided as a whole", "pcf", {},
+       [](P& p, A&) { p.hierarchical_depth = false; }, "PipelineOptions::hierarchical_depth = false"},
+      {"skip_null_draws", "no fragment work for draws that write nothing", "wedges", {},
+       [](P& p, A&) { p.skip_null_draws = false; }, "PipelineOptions::skip_null_draws = false"},
+      {"fast_no_shader", "depth / stencil-only draws without fragment-stage calls", "sv-zfail", {},
+       [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
+      {"fast_no_shader", "depth-only shadow-map pass without fragment-stage calls", "pcf", {},
+       [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
+      {"pcss_early_outs", "PCSS: no filtering without blockers / in the umbra", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
+       "--no-early-out"},
+      {"wedge_plane_rejection", "wedges: no coverage for fragments outside the wedge planes", "wedges", {},
+       [](P&, A& a) { a.no_wedge_plane_rejection = true; }, "--no-wedge-plane-rejection"},
+      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {"--samples", "4"},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+  };
+  return k;
+}
+
+namespace {
+
+std::string loadavg_text() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  if (!(f >> a >> b >> c)) return "unknown";
+  return a + " " + b + " " + c;
+}
+
+std::string join_words(const std::vector<std::string>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + v[i];
+  return s;
+}
+
+AlgoArgs parse_algo(const std::string& algo, const std::vector<std::string>& knobs) {
+  CLI::App cli{"skips row"};
+  AlgoArgs a;
+  add_algo_options(&cli, a);
+  std::vector<std::string> args = {"--algo", algo};
+  args.insert(args.end(), knobs.begin(), knobs.end());
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
+  try {
+    cli.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw std::invalid_argument("skips: cannot apply '--algo " + algo + " " + join_words(knobs) + "': " + e.what());
+  }
+  return a;
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot move '" + tmp + "' to '" + path + "': " + ec.message());
+  }
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+std::string stats_text(const std::vector<std::pair<std::string, double>>& s, const char* sep) {
+  std::string out;
+  for (const auto& [k, v] : s) out += (out.empty() ? "" : sep) + k + "=" + fmt("%.0f", v);
+  return out;
+}
+
+}  // namespace
+
+SkipsResult run_skips(const SweepOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  SkipsResult res;
+  res.load_before = loadavg_text();
+  const bool fixed = o.width > 0 && o.height > 0;
+  const int w = fixed ? o.width : o.quick ? 320 : 640, h = fixed ? o.height : o.quick ? 240 : 480;
+  const int frames = std::max(1, o.frames);
+  scene::SceneOptions so;
+  so.light.radius = 0.3f;  // the sweep's medium light
+  const scene::Scene sc = scene::load_scene("bunny", so);
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  shadows::FrameOptions fo;
+  fo.width = w;
+  fo.height = h;
+  const auto& rows = skip_switches();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const SkipSwitch& sw = rows[i];
+    if (!o.algorithms.empty() && std::find(o.algorithms.begin(), o.algorithms.end(), sw.algo) == o.algorithms.end()) continue;
+    SkipRow row;
+    row.name = sw.name;
+    row.what = sw.what;
+    row.algo = sw.algo;
+    row.knobs = join_words(sw.knobs);
+    row.off_text = sw.off_text;
+    row.width = w;
+    row.height = h;
+    row.threads = 2;
+    row.frames = frames;
+    try {
+      PipelineOptions po_on{.threads = 2}, po_off{.threads = 2};
+      AlgoArgs a_on = parse_algo(sw.algo, sw.knobs), a_off = a_on;
+      sw.off(po_off, a_off);
+      Pipeline p_on(po_on), p_off(po_off);
+      Framebuffer fb_on = shadows::make_frame_buffer(w, h), fb_off = shadows::make_frame_buffer(w, h);
+      std::vector<double> t_on, t_off;
+      auto frame = [&](bool on, bool timed) {
+        shadows::PassTimes t;
+        FrameStats st;
+        const auto t0 = std::chrono::steady_clock::now();
+        render_algorithm(on ? p_on : p_off, on ? fb_on : fb_off, ps, sc, on ? a_on : a_off, fo, t, st);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (timed) (on ? t_on : t_off).push_back(ms);
+        (on ? row.stats_on : row.stats_off) = st.values;
+      };
+      frame(true, false);  // warm-up of each side: caches, allocations
+      frame(false, false);
+      for (int f = 0; f < frames; ++f) {
+        const bool on_first = f % 2 == 0;
+        frame(on_first, true);
+        frame(!on_first, true);
+      }
+      row.ms_on = median_of(t_on);
+      row.ms_off = median_of(t_off);
+      row.ratio = row.ms_on > 0 ? row.ms_off / row.ms_on : 0.0;
+      row.image_identical = same_bytes(fb_on.color(0).rgba8(), fb_off.color(0).rgba8()) &&
+                            same_bytes(fb_on.color(1).floats(), fb_off.color(1).floats());
+    } catch (const std::exception& e) {
+      row.failure = e.what();
+    }
+    if (o.log) {
+      std::fprintf(o.log, "[skips %zu/%zu] %s on %s: ", i + 1, rows.size(), row.name.c_str(), row.algo.c_str());
+      if (!row.failure.empty()) std::fprintf(o.log, "FAILED: %s\n", row.failure.c_str());
+      else
+        std::fprintf(o.log, "on %.2f ms, off %.2f ms, off/on %.3f, image %s\n", row.ms_on, row.ms_off, row.ratio,
+                     row.image_identical ? "identical" : "DIFFERS");
+      std::fflush(o.log);
+    }
+    res.rows.push_back(std::move(row));
+  }
+  res.load_after = loadavg_text();
+  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return res;
+}
+
+std::string skips_csv_header() {
+  return "skip,algo,knobs,off,res,threads,frames,ms_on,ms_off,ratio_off_on,image_identical,stats_on,stats_off,failure";
+}
+
+std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
+  std::ostringstream m;
+  m << "# Skips (design contract 4): each on and off\n\n";
+  m << "Bunny scene, medium light (sphere radius 0.3), "
+    << (r.rows.empty() ? std::string("-") : std::to_string(r.rows[0].width) + "x" + std::to_string(r.rows[0].height))
+    << ", 2 threads; per side one warm-up frame, then " << std::max(1, o.frames)
+    << " timed frames, on and off alternating (medians). `off / on` > 1: the skip saves time. "
+    << "`image identical`: colour (target 0) and visibility (target 1) bytes equal with the skip on and off. "
+    << fmt("%.0f", r.seconds) << " s; load average before " << r.load_before << ", after " << r.load_after << ".\n\n";
+  m << "| skip | what it skips | algo | off by | ms on | ms off | off / on | image identical | counters on (off where different) |\n";
+  m << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const SkipRow& row : r.rows) {
+    m << "| " << row.name << " | " << row.what << " | " << row.algo << (row.knobs.empty() ? "" : " " + row.knobs) << " | `"
+      << row.off_text << "` | ";
+    if (!row.failure.empty()) {
+      m << "failed: " << row.failure << " | | | | |\n";
+      continue;
+    }
+    std::string counters = stats_text(row.stats_on, ", ");
+    if (row.stats_on != row.stats_off) counters += " (off: " + stats_text(row.stats_off, ", ") + ")";
+    m << fmt("%.2f", row.ms_on) << " | " << fmt("%.2f", row.ms_off) << " | " << fmt("%.3f", row.ratio) << " | "
+      << (row.image_identical ? "yes" : "**NO**") << " | " << counters << " |\n";
+  }
+  return m.str();
+}
+
+std::vector<std::string> write_skips_outputs(const SweepOptions& o, const SkipsResult& r) {
+  namespace fs = std::filesystem;
+  fs::create_directories(o.out_dir);
+  const std::string csv_path = (fs::path(o.out_dir) / "skips.csv").string();
+  const std::string md_path = (fs::path(o.out_dir) / "skips.md").string();
+  std::string csv = skips_csv_header() + "\n";
+  for (const SkipRow& row : r.rows) {
+    std::ostringstream l;
+    l << row.name << ',' << row.algo << ',' << row.knobs << ',' << row.off_text << ',' << row.width << 'x' << row.height << ','
+      << row.threads << ',' << row.frames << ',';
+    if (row.failure.empty())
+      l << row.ms_on << ',' << row.ms_off << ',' << row.ratio << ',' << (row.image_identical ? "true" : "false") << ','
+        << stats_text(row.stats_on, ";") << ',' << stats_text(row.stats_off, ";") << ',';
+    else {
+      std::string f = row.failure;
+      std::replace(f.begin(), f.end(), ',', ';');
+      std::replace(f.begin(), f.end(), '\n', ' ');
+      l << ",,,,,," << f;
+    }
+    csv += l.str() + "\n";
+  }
+  write_file(csv_path, csv);
+  write_file(md_path, skips_markdown(o, r));
+  return {csv_path, md_path};
+}
+
+}  // namespace penumbra::app
