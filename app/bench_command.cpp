@@ -72,8 +72,8 @@ BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
   BenchRow row = time_frames(p, fb, ps, sc, cfg);
   if (cfg.truth) {
     const shadows::GroundTruth gt(ps);
-    const shadows::AreaLight light = shadows::area_light_from(sc.light, shadows::caster_bounds(ps).centre());
-    const shadows::CameraMatrices cam = technique_camera(cfg.algo.algo, sc.camera, cfg.width, cfg.height);
+    const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
+    const shadows::CameraMatrices cam = technique_camera(cfg.algo.algo, ps.camera, cfg.width, cfg.height);
     shadows::TraceOptions to;
     to.threads = cfg.threads;
     row.error = truth_error(fb, gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.seed, to));

@@ -253,11 +253,11 @@ void write_grey_png(const std::string& path, const std::vector<float>& v, int w,
 TruthResult compare_truth(const StressPoint& pt, const shadows::PreparedScene& ps, const Framebuffer& fb,
                           const std::string& algo, int threads) {
   const shadows::GroundTruth gt(ps);
-  scene::Light l = pt.scene.light;
+  scene::Light l = ps.light;
   const bool soft = is_soft(algo);
   if (!soft) l.radius = 0.0f;
   const shadows::AreaLight light = shadows::area_light_from(l, shadows::caster_bounds(ps).centre());
-  const shadows::CameraMatrices cam = technique_camera(algo, pt.scene.camera, pt.width, pt.height);
+  const shadows::CameraMatrices cam = technique_camera(algo, ps.camera, pt.width, pt.height);
   shadows::TraceOptions to;
   to.threads = threads;
   const shadows::VisibilityImage truth = gt.visibility(fb, cam, light, soft ? 64 : 1, 1, to);
@@ -351,9 +351,8 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
       if (s.depth[i] < 1.0f) diff += d;
       else sky += d;
     }
-    if (zpass_valid && diff && (pt.float_limit || pt.depth_limit))
-      res.notes.push_back(std::string(pt.float_limit ? "float" : "depth precision") + " limit: z-pass off z-fail on " +
-                          std::to_string(diff) + " surface px");
+    if (zpass_valid && diff && pt.depth_limit)
+      res.notes.push_back("depth precision limit: z-pass off z-fail on " + std::to_string(diff) + " surface px");
     else if (zpass_valid && diff) res.failures.push_back("zpass=zfail: " + std::to_string(diff) + " stencil mask pixels differ on surfaces (camera outside the volumes)");
     if (!zpass_valid) res.notes.push_back("eye in a volume or near plane through one: z-pass off z-fail on " + std::to_string(diff) + " surface px (expected)");
   }
@@ -370,10 +369,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
       }
       if (is_exact(algo) && (algo == "sv-zfail" || zpass_valid)) {
         const double tol = 0.02 * double(tr.interior) + 2.0;
-        if (double(tr.interior_wrong) > tol && pt.float_limit)
-          res.notes.push_back("float limit: " + std::to_string(tr.interior_wrong) + " of " + std::to_string(tr.interior) +
-                              " px off the point-light truth");
-        else if (double(tr.interior_wrong) > tol)
+        if (double(tr.interior_wrong) > tol)
           res.failures.push_back("truth: " + std::to_string(tr.interior_wrong) + " of " + std::to_string(tr.interior) +
                                  " pixels away from shadow edges disagree with the ray-traced point-light mask");
       } else if (!is_soft(algo)) {
@@ -424,7 +420,7 @@ StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& p
   d.width = pt.width;
   d.height = pt.height;
   Framebuffer fb(d);
-  const shadows::CameraMatrices cam = shadows::camera_matrices_infinite(pt.scene.camera, pt.width, pt.height);
+  const shadows::CameraMatrices cam = shadows::camera_matrices_infinite(ps.camera, pt.width, pt.height);
   int checked = 0;
   for (std::size_t k = 0; k < ps.objects.size(); ++k) {
     const auto& o = ps.objects[k];
@@ -436,7 +432,7 @@ StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& p
         const glm::vec4 w = o.model * glm::vec4(o.vertices[o.indices[i + static_cast<std::size_t>(c)]].position, 1.0f);
         tris.push_back(w);
         const glm::vec4 v = cam.view * w;
-        in_front = in_front && v.z < -1.01f * pt.scene.camera.near;
+        in_front = in_front && v.z < -1.01f * ps.camera.near;
       }
     if (!in_front) {
       res.notes.push_back("object " + std::to_string(k) + " crosses the near plane: watertight check skipped");
@@ -604,11 +600,11 @@ StressTable wedge_study(bool quick, int threads, const std::vector<std::string>&
     for (const auto& a : as) {
       const Rendered rr = render(pt, ps, args_for(pt, a), threads);
       const shadows::GroundTruth gt(ps);
-      const shadows::AreaLight light = shadows::area_light_from(pt.scene.light, shadows::caster_bounds(ps).centre());
+      const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
       shadows::TraceOptions to;
       to.threads = threads;
       const shadows::VisibilityImage truth =
-          gt.visibility(rr.fb, technique_camera(a, pt.scene.camera, w, h), light, truth_samples, 1, to);
+          gt.visibility(rr.fb, technique_camera(a, ps.camera, w, h), light, truth_samples, 1, to);
       const auto mask = shadows::receiver_mask(truth, true);
       const float* test = rr.fb.color(1).floats().data();
       double sum = 0.0, mx = 0.0;

@@ -55,9 +55,6 @@ struct StressPoint {
   float unit = 1.0f;                    // scene scale (world units per base unit)
   int shadow_res = 1024;
   int samples = 16;                     // accum
-  // Float world coordinates are the limit here (coordinates near 1e6: spacing 1/16): the exact
-  // algorithms' truth and z-pass = z-fail checks are reported as degradation, not failures.
-  bool float_limit = false;
   // The infinite projection's depth precision is the limit (near = 1e-4: a depth step is 0.09
   // units at the scene, see the depth study): z-pass = z-fail is reported, not failed.
   bool depth_limit = false;

@@ -297,10 +297,11 @@ std::vector<StressPoint> stress_matrix(bool quick) {
       m.indices.insert(m.indices.end(), {6, 7, 8});
       add("geometry", "three-triangle-edge", with_casters({caster(m, at)}), true);
     }
-    {  // coordinates near 1e6: float spacing 1/16 there
+    {  // coordinates near 1e6: float spacing 1/16 there; exact algorithms must stay exact (the
+       // prepared scene's floating origin, shadows::prepare)
       scene::Scene s = base_scene();
       transform_scene(s, 1.0f, glm::vec3(1e6f, 0.0f, 1e6f));
-      add("geometry", "coords-1e6", std::move(s), true)->float_limit = true;
+      add("geometry", "coords-1e6", std::move(s), true);
     }
     if (!quick) add("geometry", "bunny", scene::make_builtin_scene("bunny"), true);
   }

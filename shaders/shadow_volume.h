@@ -40,6 +40,27 @@ struct HomogeneousVS {
   VolumeVaryings operator()(const glm::vec4& world) const { return {view_projection * world, world}; }
 };
 
+// Vertex stage for volumes the CPU already took to clip space (volume_clip).
+struct ClipSpaceVS {
+  VolumeVaryings operator()(const glm::vec4& clip) const { return {clip, clip}; }
+};
+
+// Front caps lie on the caster's light-facing triangles. Where such a triangle is seen from
+// behind, at the caster's camera silhouette, its cap can interpolate an ulp in front of the
+// visible triangle it lies behind (a depth tie below float resolution); z-fail then does not
+// count it and the pixel counts -1 (issue 9: 1 pixel of the stress matrix's 1001x733 base scene;
+// regression test StressMatrix.ZPassEqualsZFailAtTheCameraSilhouetteTie). Exactly, a front cap
+// is never in front of the visible surface of a closed caster, so the cap is pushed back by a
+// constant window depth: clip z += 2 * offset * w moves z / w by 2 * offset, window z by offset
+// (2^-22: 4 ulps of depth in [0.5, 1), above the few-ulp rounding of two interpolations). Side
+// faces and the back cap (w = 0) are untouched, so no shadow boundary moves.
+inline constexpr float kFrontCapDepthOffset = 0x1p-22f;
+inline glm::vec4 volume_clip(const glm::mat4& view_projection, const glm::vec4& p, bool front_cap) {
+  glm::vec4 c = view_projection * p;
+  if (front_cap) c.z += 2.0f * kFrontCapDepthOffset * c.w;
+  return c;
+}
+
 // A triangle faces the light when its (counter-clockwise) normal points toward the light;
 // exactly zero (degenerate, or the light in its plane) counts as not facing (scene/prepare.h).
 inline bool faces_light(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec4& light) {
@@ -54,7 +75,7 @@ inline glm::vec4 extrude_to_infinity(const glm::vec3& p, const glm::vec4& light)
 
 // The volume geometry of one triangle with adjacency (world positions in the 6-index order
 // (v0, a01, v1, a12, v2, a20)), as triangle strips handed to `strip(first, count)` through
-// `emit(vertex)`: nothing unless the triangle faces the light; else the front cap (with caps),
+// `emit(vertex, front_cap)`: nothing unless the triangle faces the light; else the front cap (with caps),
 // one quad per silhouette edge (report listing 4.3: e0, e0 at infinity, e1, e1 at infinity),
 // and the back cap: the triangle at infinity, reversed so it faces out of the volume. Open
 // edges carry the triangle's own opposite vertex (scene/adjacency.h), so their "neighbour"
@@ -64,7 +85,7 @@ template <class Emit, class End>
 int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, bool caps, Emit&& emit, End&& end) {
   if (!faces_light(w[0], w[2], w[4], light)) return 0;
   if (caps) {
-    emit(glm::vec4(w[0], 1.0f)); emit(glm::vec4(w[2], 1.0f)); emit(glm::vec4(w[4], 1.0f));
+    emit(glm::vec4(w[0], 1.0f), true); emit(glm::vec4(w[2], 1.0f), true); emit(glm::vec4(w[4], 1.0f), true);
     end();
   }
   int edges = 0;
@@ -74,12 +95,13 @@ int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, bo
     const glm::vec3& e1 = w[static_cast<std::size_t>((2 * e + 2) % 6)];
     if (faces_light(e0, adj, e1, light)) continue;   // the neighbour faces the light too
     ++edges;
-    emit(glm::vec4(e0, 1.0f)); emit(extrude_to_infinity(e0, light));
-    emit(glm::vec4(e1, 1.0f)); emit(extrude_to_infinity(e1, light));
+    emit(glm::vec4(e0, 1.0f), false); emit(extrude_to_infinity(e0, light), false);
+    emit(glm::vec4(e1, 1.0f), false); emit(extrude_to_infinity(e1, light), false);
     end();
   }
   if (caps) {
-    emit(extrude_to_infinity(w[0], light)); emit(extrude_to_infinity(w[4], light)); emit(extrude_to_infinity(w[2], light));
+    emit(extrude_to_infinity(w[0], light), false); emit(extrude_to_infinity(w[4], light), false);
+    emit(extrude_to_infinity(w[2], light), false);
     end();
   }
   return edges;
@@ -99,7 +121,8 @@ struct ShadowVolumeGS {
     std::array<glm::vec3, 6> w;
     for (std::size_t i = 0; i < 6; ++i) w[i] = glm::vec3(in[i].world);
     extrude_triangle(std::span<const glm::vec3, 6>(w), light, caps,
-                     [&](const glm::vec4& p) { out.emit({view_projection * p, p}); }, [&] { out.end_primitive(); });
+                     [&](const glm::vec4& p, bool front_cap) { out.emit({volume_clip(view_projection, p, front_cap), p}); },
+                     [&] { out.end_primitive(); });
   }
 };
 

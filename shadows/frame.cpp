@@ -3,15 +3,60 @@
 
 #include "scene/prepare.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "pipeline/image_io.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace penumbra::shadows {
+
+namespace {
+
+// A floating origin (issue 9): far from the world origin, float coordinates are coarse (spacing
+// 1/16 at 1e6) and every float transform cancels a large translation against a large position
+// (the view matrix's translation against the world position), so a scene near 1e6 lost ~4% of
+// its shadow pixels. When the casters' and receivers' bounding box lies farther from the origin
+// than kRebaseRadii of its own radii, the prepared scene is moved (in double) so that its origin
+// is the box centre rounded to a power-of-two grid near the radius; rendering is translation
+// invariant, and the model translations, the camera and the light then hold small, exact
+// differences. Scenes near the origin are left alone bit for bit.
+constexpr double kRebaseRadii = 64.0;
+
+void rebase_origin(PreparedScene& p, const scene::Scene& s) {
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const auto& o : s.objects) {
+    const glm::dmat4 m(o.transform);
+    for (const auto& v : o.mesh.positions) {
+      const glm::dvec3 w(m * glm::dvec4(glm::dvec3(v), 1.0));
+      lo = glm::min(lo, w);
+      hi = glm::max(hi, w);
+    }
+  }
+  if (!(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) return;   // no vertices, or not finite
+  const glm::dvec3 c = 0.5 * (lo + hi);
+  const double r = 0.5 * glm::length(hi - lo);
+  const double far = std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z)});
+  if (!std::isfinite(far) || far <= kRebaseRadii * std::max(r, 1e-30)) return;
+  const double grid = std::ldexp(1.0, std::ilogb(std::max(r, 1e-30)));
+  const glm::dvec3 origin = glm::round(c / grid) * grid;
+  const glm::dmat4 to_local = glm::translate(glm::dmat4(1.0), -origin);
+  for (auto& d : p.objects) d.model = glm::mat4(to_local * glm::dmat4(d.model));
+  auto move = [&](glm::vec3& v) { v = glm::vec3(glm::dvec3(v) - origin); };
+  move(p.camera.eye);
+  move(p.camera.target);
+  move(p.light.position);
+  p.origin = origin;
+}
+
+}  // namespace
 
 PreparedScene prepare(const scene::Scene& s) {
   PreparedScene p;
@@ -36,6 +81,7 @@ PreparedScene prepare(const scene::Scene& s) {
   p.camera = s.camera;
   p.light = s.light;
   p.ambient = s.ambient;
+  rebase_origin(p, s);
   return p;
 }
 

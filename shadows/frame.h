@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
 
 #include "pipeline/draw.h"
 #include "scene/scene.h"
@@ -51,6 +52,10 @@ struct PreparedScene {
   scene::Camera camera;
   scene::Light light;
   glm::vec3 ambient{0.1f};
+  // Where the prepared scene's origin lies in the scene's world (prepare moves the origin to
+  // scenes far from it: a world point is a prepared point + origin). Techniques use only the
+  // prepared camera and light, never the scene's.
+  glm::dvec3 origin{0.0};
 };
 
 PreparedScene prepare(const scene::Scene& s);

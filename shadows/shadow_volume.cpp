@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "shaders/shadow_volume.h"
+#include "shadows/caster_culling.h"
 
 namespace penumbra::shadows {
 
@@ -75,16 +76,19 @@ CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int h
   return m;
 }
 
-std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out) {
+std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out,
+                               std::vector<std::uint8_t>* front_cap) {
   std::size_t edges = 0;
   std::array<glm::vec4, 4> strip;
   int n = 0;
-  auto emit = [&](const glm::vec4& v) { strip[static_cast<std::size_t>(n++)] = v; };
+  bool cap = false;
+  auto emit = [&](const glm::vec4& v, bool is_front_cap) { strip[static_cast<std::size_t>(n++)] = v; cap = is_front_cap; };
   auto end = [&] {
     // Strip decomposition as the pipeline does it for a geometry shader (geometry.h).
     for (int i = 0; i + 2 < n; ++i) {
       if (i % 2 == 0) out.insert(out.end(), {strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i + 2)]});
       else out.insert(out.end(), {strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 2)]});
+      if (front_cap) front_cap->push_back(cap ? 1 : 0);
     }
     n = 0;
   };
@@ -143,13 +147,22 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
   const bool caps = cfg.counting == VolumeCounting::ZFail;
   for (const auto& obj : s.objects) {
     if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+    if (cfg.cull_casters && !volume_can_reach_view(world_bounding_sphere(obj), light, cam.view_projection, st.raster.depth_clamp)) {
+      ++stats_.culled_casters;
+      continue;
+    }
     DrawStats ds;
     if (cfg.extrusion == Extrusion::Cpu) {
       cpu_volume_.clear();
-      stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, cpu_volume_);
+      cpu_front_cap_.clear();
+      stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, cpu_volume_, &cpu_front_cap_);
+      // To clip space on the CPU with the geometry shader's arithmetic (shaders::volume_clip,
+      // front caps pushed back), drawn with a pass-through vertex stage.
+      for (std::size_t i = 0; i < cpu_volume_.size(); ++i)
+        cpu_volume_[i] = shaders::volume_clip(cam.view_projection, cpu_volume_[i], cpu_front_cap_[i / 3] != 0);
       MeshView<glm::vec4> m;
       m.vertices = cpu_volume_;
-      ds = p.draw(fb, st, m, shaders::HomogeneousVS{cam.view_projection}, shaders::StencilOnlyFS{});
+      ds = p.draw(fb, st, m, shaders::ClipSpaceVS{}, shaders::StencilOnlyFS{});
       stats_.volume_triangles += cpu_volume_.size() / 3;
     } else {
       ds = p.draw(fb, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},

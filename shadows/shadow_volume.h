@@ -25,12 +25,16 @@ struct ShadowVolumeSettings {
   VolumeCounting counting = VolumeCounting::ZFail;
   Extrusion extrusion = Extrusion::Gs;
   VolumeFar far = VolumeFar::Infinite;
+  // Skip (contract 4): no volume for a caster whose volume cannot reach the camera's view
+  // (shadows/caster_culling.h); the stencil and the image are identical either way.
+  bool cull_casters = true;
 };
 
 struct ShadowVolumeStats {
   std::uint64_t silhouette_edges = 0;
   std::uint64_t volume_triangles = 0;
   std::uint64_t stencil_fragments = 0;
+  std::uint64_t culled_casters = 0;   // casters whose volume was skipped (cull_casters)
 };
 
 // The homogeneous light position (see shaders/shadow_volume.h).
@@ -41,11 +45,23 @@ glm::vec4 homogeneous_light(const scene::Light& l);
 // The epsilon of the tweaked infinite projection (points at infinity have z = (1 - eps) w);
 // why it is 2^-8 and not a few ulps: camera_matrices_infinite in shadow_volume.cpp.
 inline constexpr float kInfiniteFarEpsilon = 1.0f / 256.0f;
+// Polygon offset units (GL's r: one step of the float depth buffer at the primitive's depth)
+// that the volume pass adds to every volume triangle, so that a depth tie between a volume face
+// and the surface it lies on resolves as "behind the surface" in both countings. Without it the
+// front cap of a light-facing triangle seen from behind (at the camera silhouette of the caster)
+// can interpolate one ulp in front of the visible triangle it lies behind, z-fail skips it and
+// the pixel counts -1 (regression test ShadowVolume.CapTieAtCameraSilhouetteCountsBehind).
+// Interpolated depths of two triangles at one pixel differ by a few ulps of rounding (three
+// products and two sums in float, each half an ulp); 4 covers it and moves shadow boundaries
+// by 4 depth steps, far below the depth-precision limit of the infinite projection.
+inline constexpr float kVolumeOffsetUnits = 4.0f;
 CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height);
 
 // CPU extrusion (report 2.3): the volume of one object as a triangle list of homogeneous world
 // positions, in the exact order the geometry shader would emit them.
-std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out);
+// `front_cap`, when given, receives one flag per output triangle: 1 for the front cap's.
+std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out,
+                               std::vector<std::uint8_t>* front_cap = nullptr);
 
 struct VolumeCount {
   std::uint64_t light_facing = 0;
@@ -73,6 +89,7 @@ class ShadowVolumeTechnique {
  private:
   ShadowVolumeStats stats_;
   std::vector<glm::vec4> cpu_volume_;
+  std::vector<std::uint8_t> cpu_front_cap_;
 };
 
 }  // namespace penumbra::shadows

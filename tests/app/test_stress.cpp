@@ -43,6 +43,19 @@ TEST(StressMatrix, Projection) { run_axis("projection"); }
 TEST(StressMatrix, Geometry) { run_axis("geometry"); }
 TEST(StressMatrix, Resolution) { run_axis("resolution"); }
 
+// Regression (issue 9): the full matrix's 1001x733 base scene had one pixel, (692, 362), where
+// z-fail counted -1 and z-pass 0: on the caster's camera silhouette, the front cap of a
+// light-facing triangle seen from behind interpolated one ulp in front of the visible triangle.
+// Volume faces now carry kVolumeOffsetUnits of polygon offset, so ties resolve behind the surface.
+TEST(StressMatrix, ZPassEqualsZFailAtTheCameraSilhouetteTie) {
+  const auto pts = stress_matrix(false);
+  const auto it = std::find_if(pts.begin(), pts.end(), [](const StressPoint& p) { return p.label == "1001x733"; });
+  ASSERT_NE(it, pts.end());
+  const StressResult r = run_stress_point(*it, "sv-zpass", 2, 120.0);
+  EXPECT_TRUE(r.zpass_valid);
+  for (const auto& f : r.failures) ADD_FAILURE() << f;
+}
+
 TEST(StressMatrix, CoversEveryAxisOfTheIssue) {
   std::set<std::string> axes, labels;
   for (const auto& p : stress_matrix(true)) {
