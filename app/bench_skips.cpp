@@ -1,4 +1,5 @@
 // The skips block of the bench: each skip on and off, alternating, same frame bytes.
+#include "app/cli_common.h"
 #include "app/bench_skips.h"
 
 #include <algorithm>
@@ -92,27 +93,6 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-void write_file(const std::string& path, const std::string& text) {
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot move '" + tmp + "' to '" + path + "': " + ec.message());
-  }
-}
 
 std::string fmt(const char* f, double v) {
   char buf[64];
@@ -253,8 +233,8 @@ std::vector<std::string> write_skips_outputs(const SweepOptions& o, const SkipsR
     }
     csv += l.str() + "\n";
   }
-  write_file(csv_path, csv);
-  write_file(md_path, skips_markdown(o, r));
+  write_text(csv_path, csv);
+  write_text(md_path, skips_markdown(o, r));
   return {csv_path, md_path};
 }
 

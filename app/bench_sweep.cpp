@@ -1,5 +1,6 @@
 // The bench sweep: plan (blocks, deduplicated), run (scene by scene, truth cached by depth
 // buffer), and its outputs (CSV, Markdown, Pareto and growth plots, the report's tables).
+#include "app/cli_common.h"
 #include "app/bench_sweep.h"
 #include "app/bench_skips.h"
 
@@ -101,28 +102,6 @@ std::string loadavg() {
   return a + " " + b + " " + c;
 }
 
-// Writes a text file atomically: a temporary beside it, renamed into place when complete.
-void write_text(const std::string& path, const std::string& text) {
-  const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
-  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    f.close();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot move '" + tmp + "' to '" + path + "': " + ec.message());
-  }
-}
 
 // Rays per pixel of the truth: the option, else 1024 (the full sweep) or 256 (quick: noise
 // bound 0.031 per pixel instead of 0.016, still under the errors it measures, see ground_truth.h).

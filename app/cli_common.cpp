@@ -1,8 +1,15 @@
 // Option parsing helpers for the penumbra command line.
 #include "app/cli_common.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
 
 namespace penumbra::app {
 
@@ -43,6 +50,28 @@ SizeWH parse_size(const std::string& s, const std::string& option) {
   if (e1 != std::errc() || e2 != std::errc() || p1 != b + x || p2 != b + s.size()) throw bad();
   if (!(std::isfinite(r.width) && std::isfinite(r.height) && r.width > 0.0f && r.height > 0.0f)) throw bad();
   return r;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  const std::filesystem::path p(path);
+  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.close();
+    if (!f) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot move '" + tmp + "' to '" + path + "': " + ec.message());
+  }
 }
 
 }  // namespace penumbra::app

@@ -24,4 +24,8 @@ struct SizeWH {
 };
 SizeWH parse_size(const std::string& s, const std::string& option);
 
+// Writes a text file atomically: a temporary beside it, renamed into place when complete (no
+// half-written report on a full disk); creates the folder; throws naming the path.
+void write_text(const std::string& path, const std::string& text);
+
 }  // namespace penumbra::app
