@@ -46,6 +46,8 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
       ->check(CLI::Range(0.0625f, 1.0f))->capture_default_str();
   cmd->add_flag("--no-wedge-plane-rejection", a.no_wedge_plane_rejection,
                 "wedges: run the coverage for every wedge fragment (the skip's image is identical)");
+  cmd->add_flag("--no-light-facing-rejection", a.no_light_facing_rejection,
+                "Shadow maps: look up the map also for fragments facing away from the light (the skip's image is identical)");
   cmd->add_flag("--no-caster-culling", a.no_caster_culling,
                 "Shadow volumes: extrude every caster, also those whose volume cannot reach the view (the skip's image is identical)");
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
@@ -65,6 +67,7 @@ shadows::ShadowMapSettings map_settings(const AlgoArgs& a, const scene::Light& l
   s.poisson = a.poisson;
   s.adaptive = a.adaptive;
   s.early_outs = !a.no_early_out;
+  s.light_facing_rejection = !a.no_light_facing_rejection;
   s.seed = a.seed;
   // The emitter's width: the sphere's diameter, or the rectangle's larger side.
   s.light_size = l.shape == scene::LightShape::Sphere ? 2.0f * l.radius : std::max(l.size.x, l.size.y);

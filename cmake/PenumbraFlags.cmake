@@ -17,3 +17,7 @@ if(PENUMBRA_SANITIZE)
 endif()
 target_compile_definitions(penumbra_flags INTERFACE
   GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL)
+# Link only the shared libraries a binary uses. Debian's GCC driver does this by default, its
+# Clang does not: there every test executable loaded OpenImageIO's 260 dependencies (OpenCV,
+# FFmpeg, OpenVDB, ...) at start-up, 0.4 s per test process, 2.4x the GCC stage's test time.
+target_link_options(penumbra_flags INTERFACE LINKER:--as-needed)

@@ -44,16 +44,28 @@ inline glm::vec3 encode_display(glm::vec3 linear) {
   return {std::sqrt(c.x), std::sqrt(c.y), std::sqrt(c.z)};
 }
 
-// Lambert diffuse from one point light plus a constant ambient term. `visibility` scales the
-// direct light (1 = lit): shadow techniques feed it.
-inline glm::vec3 lambert(const glm::vec3& world_pos, const glm::vec3& normal, const glm::vec3& light_pos,
-                         const glm::vec3& light_color, const glm::vec3& albedo, const glm::vec3& ambient, float visibility) {
+// The cosine N.L between a surface normal and the direction to a point light (0 when either
+// vector is degenerate). N.L <= 0: the light is behind the surface (attached shadow).
+inline float lambert_cosine(const glm::vec3& world_pos, const glm::vec3& normal, const glm::vec3& light_pos) {
   const glm::vec3 to_light = light_pos - world_pos;
   const float d2 = glm::dot(to_light, to_light);
   const float nl2 = glm::dot(normal, normal);
   float ndotl = 0.0f;
   if (d2 > 0.0f && nl2 > 0.0f) ndotl = glm::dot(normal, to_light) / std::sqrt(d2 * nl2);
+  return ndotl;
+}
+
+// Lambert diffuse from the cosine above plus a constant ambient term. `visibility` scales the
+// direct light (1 = lit): shadow techniques feed it. Where ndotl <= 0 the result is the
+// ambient term exactly, whatever the (finite, non-negative) visibility: visibility * 0 = +0.
+inline glm::vec3 lambert_from_cosine(float ndotl, const glm::vec3& light_color, const glm::vec3& albedo,
+                                     const glm::vec3& ambient, float visibility) {
   return albedo * (ambient + light_color * (visibility * std::max(ndotl, 0.0f)));
+}
+
+inline glm::vec3 lambert(const glm::vec3& world_pos, const glm::vec3& normal, const glm::vec3& light_pos,
+                         const glm::vec3& light_color, const glm::vec3& albedo, const glm::vec3& ambient, float visibility) {
+  return lambert_from_cosine(lambert_cosine(world_pos, normal, light_pos), light_color, albedo, ambient, visibility);
 }
 
 struct LambertFS {

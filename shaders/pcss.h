@@ -166,17 +166,12 @@ struct PcssFS {
   glm::vec3 light_color{1.0f};
   glm::vec3 albedo{0.8f};
   glm::vec3 ambient{0.1f};
+  bool reject_facing_away = true;   // light-facing rejection (shadowed_lambert)
 
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
-    const ShadowCoord sc = shadow_coord(in, &q);
-    const float vis = std::clamp(pcss(sc, f.pixel), 0.0f, 1.0f);
-    glm::vec3 n = in.world_normal;
-    if (!f.front_facing) n = -n;
-    FragmentOutput o;
-    o.color[0] = glm::vec4(encode_display(lambert(in.world_position, n, light_position, light_color, albedo, ambient, vis)), 1.0f);
-    o.color[1] = glm::vec4(vis, 0.0f, 0.0f, 1.0f);
-    return o;
+    return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
+                            reject_facing_away, [&] { return pcss(shadow_coord(in, &q), f.pixel); });
   }
 };
 

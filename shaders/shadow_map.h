@@ -242,6 +242,30 @@ struct PcfShadow {
   }
 };
 
+// Light-facing rejection (design contract 4, "fragments facing away from the light"): where
+// N.L <= 0 no direct light arrives whatever the shadow test says (attached shadow), so the
+// colour is the ambient term for every visibility (lambert_from_cosine) and the visibility
+// target records 0. With `reject_facing_away` the shadow lookup is not made for those
+// fragments; without it the lookup runs and its value is dropped: the same bytes either way.
+// `n` is the interpolated normal, flipped for back faces (two-sided lighting).
+template <class Lookup>
+FragmentOutput shadowed_lambert(const glm::vec3& world_position, glm::vec3 n, bool front_facing, const glm::vec3& light_position,
+                                const glm::vec3& light_color, const glm::vec3& albedo, const glm::vec3& ambient,
+                                bool reject_facing_away, const Lookup& lookup) {
+  if (!front_facing) n = -n;
+  const float ndotl = lambert_cosine(world_position, n, light_position);
+  const bool faces_light = ndotl > 0.0f;
+  float vis = 0.0f;
+  if (faces_light || !reject_facing_away) {
+    const float v = std::clamp(lookup(), 0.0f, 1.0f);
+    if (faces_light) vis = v;
+  }
+  FragmentOutput o;
+  o.color[0] = glm::vec4(encode_display(lambert_from_cosine(ndotl, light_color, albedo, ambient, vis)), 1.0f);
+  o.color[1] = glm::vec4(vis, 0.0f, 0.0f, 1.0f);
+  return o;
+}
+
 // Lambert lighting scaled by a visibility policy. Output 0: display colour; output 1: the
 // visibility term itself (for the R32F visibility target, written to EXR by --visibility).
 template <class Visibility>
@@ -251,17 +275,12 @@ struct ShadowedLambertFS {
   glm::vec3 light_color{1.0f};
   glm::vec3 albedo{0.8f};
   glm::vec3 ambient{0.1f};
+  bool reject_facing_away = true;   // light-facing rejection (shadowed_lambert)
 
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
-    const ShadowCoord sc = shadow_coord(in, &q);
-    const float vis = std::clamp(visibility(sc), 0.0f, 1.0f);
-    glm::vec3 n = in.world_normal;
-    if (!f.front_facing) n = -n;
-    FragmentOutput o;
-    o.color[0] = glm::vec4(encode_display(lambert(in.world_position, n, light_position, light_color, albedo, ambient, vis)), 1.0f);
-    o.color[1] = glm::vec4(vis, 0.0f, 0.0f, 1.0f);
-    return o;
+    return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
+                            reject_facing_away, [&] { return visibility(shadow_coord(in, &q)); });
   }
 };
 

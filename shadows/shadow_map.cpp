@@ -166,7 +166,8 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
                            cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
     for (const auto& obj : s.objects) {
       shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
-      shaders::CubeShadowedLambertFS fs{cs, s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient};
+      shaders::CubeShadowedLambertFS fs{cs, s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient,
+                                        cfg.light_facing_rejection};
       p.draw(fb, st, obj.view(), vs, fs);
     }
     t.ms.emplace_back("lit", ms_since(t0));
@@ -179,16 +180,17 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
   if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
   fb.clear_depth(1.0f);
   const glm::vec3 lc = s.light.color * s.light.intensity;
+  const bool lfr = cfg.light_facing_rejection;
   switch (cfg.filter) {
     case ShadowFilter::Hard:
-      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient});
+      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
       break;
     case ShadowFilter::Bilinear:
-      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient});
+      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
       break;
     case ShadowFilter::Pcf:
       draw_receivers(p, fb, s, cam, light_,
-                     shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient});
+                     shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient, lfr});
       break;
     case ShadowFilter::Pcss: {
       shaders::PcssShadow pc;
@@ -204,7 +206,7 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
       pc.adaptive = cfg.adaptive;
       pc.early_out_no_blocker = pc.early_out_umbra = cfg.early_outs;
       pc.seed = cfg.seed;
-      draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient});
+      draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient, lfr});
       break;
     }
   }

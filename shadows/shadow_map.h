@@ -38,6 +38,9 @@ struct ShadowMapSettings {
   bool poisson = false;
   bool adaptive = false;
   bool early_outs = true;
+  // Light-facing rejection: no shadow lookup for fragments facing away from the light (their
+  // colour is the ambient term whatever the lookup says, their visibility 0: shaders::shadowed_lambert).
+  bool light_facing_rejection = true;
   std::uint32_t seed = 1;
 };
 
