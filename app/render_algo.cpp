@@ -48,6 +48,8 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
                 "wedges: run the coverage for every wedge fragment (the skip's image is identical)");
   cmd->add_flag("--no-light-facing-rejection", a.no_light_facing_rejection,
                 "Shadow maps: look up the map also for fragments facing away from the light (the skip's image is identical)");
+  cmd->add_flag("--no-touched-clears", a.no_touched_clears,
+                "Clear every tile of every buffer, also those no draw touched since the last clear (the skip's image is identical)");
   cmd->add_flag("--no-caster-culling", a.no_caster_culling,
                 "Shadow volumes: extrude every caster, also those whose volume cannot reach the view (the skip's image is identical)");
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
@@ -99,7 +101,9 @@ void add_volume_stats(FrameStats& st, const shadows::ShadowVolumeStats& v) {
 }  // namespace
 
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& /*sc*/,
-                      const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats) {
+                      const AlgoArgs& a, const shadows::FrameOptions& frame, shadows::PassTimes& t, FrameStats& stats) {
+  shadows::FrameOptions o = frame;
+  o.clear_touched_only = frame.clear_touched_only && !a.no_touched_clears;
   if (a.algo == "none") {
     shadows::render_unshadowed(p, fb, ps, o, t);
   } else if (a.algo == "shadowmap" || a.algo == "pcf" || a.algo == "pcss") {

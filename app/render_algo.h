@@ -35,6 +35,7 @@ struct AlgoArgs {
   float visibility_scale = 1.0f;            // wedges: visibility buffer / frame, (0, 1]
   bool no_wedge_plane_rejection = false;    // wedges: disable the wedge-plane skip (same image)
   bool no_light_facing_rejection = false;  // shadow maps: look up the map for fragments facing away from the light too (same image)
+  bool no_touched_clears = false;          // every algorithm: full clears rewrite every tile (same image)
   bool no_caster_culling = false;          // sv-*, accum: a volume for every caster (same image)
   std::uint32_t seed = 1;
 };

@@ -95,6 +95,8 @@ Rect Framebuffer::clear_rect(const DrawState* state) const {
 }
 
 void Framebuffer::set_clear_touched_only(bool on) {
+  // Switching to the state it is in keeps what is known (techniques call this every frame).
+  if (on == track_touched_) return;
   track_touched_ = on;
   touch_tiles_x_ = (width_ + kTouchTile - 1) / kTouchTile;
   touch_tiles_y_ = (height_ + kTouchTile - 1) / kTouchTile;

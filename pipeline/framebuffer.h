@@ -96,7 +96,7 @@ class Framebuffer {
   // tiles it rasterizes for every attachment the draw can write; partial clears mark their
   // rectangle. Code that writes the buffers directly (depth(x, y) = ..., depth_data(),
   // color(i).store(...)) must call mark_all_touched() afterwards, or leave the switch off.
-  void set_clear_touched_only(bool on);
+  void set_clear_touched_only(bool on);   // no-op when already in that state
   bool clear_touched_only() const { return track_touched_; }
   void mark_all_touched();
   // Attachment bits for mark_touched: colour target i is bit i.

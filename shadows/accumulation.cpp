@@ -76,6 +76,8 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
                                      : camera_matrices(s.camera, o.width, o.height);
 
   auto t0 = Clock::now();
+  begin_frame(fb, o);
+  maps_.set_clear_touched_only(o.clear_touched_only);
   fb.clear_color(0, o.clear_color);
   fb.clear_color(1, glm::vec4(1.0f));
   fb.clear_color(2, glm::vec4(0.0f));

@@ -111,10 +111,20 @@ Framebuffer make_frame_buffer(int width, int height) {
 void resolve_display(Framebuffer& fb, const FrameOptions&) {
   ColorTarget& lin = fb.color(2);
   ColorTarget& out = fb.color(0);
-  for (int y = 0; y < fb.height(); ++y)
-    for (int x = 0; x < fb.width(); ++x) {
-      const glm::vec4 c = lin.load(x, y);
-      if (c.a > 0.0f) out.store(x, y, glm::vec4(shaders::encode_display(glm::vec3(c)), 1.0f));
+  // A direct write: the tiles of target 0 it stores to are marked for touched-only clears.
+  constexpr int T = Framebuffer::kTouchTile;
+  for (int ty = 0; ty * T < fb.height(); ++ty)
+    for (int tx = 0; tx * T < fb.width(); ++tx) {
+      bool wrote = false;
+      for (int y = ty * T; y < std::min(fb.height(), ty * T + T); ++y)
+        for (int x = tx * T; x < std::min(fb.width(), tx * T + T); ++x) {
+          const glm::vec4 c = lin.load(x, y);
+          if (c.a > 0.0f) {
+            out.store(x, y, glm::vec4(shaders::encode_display(glm::vec3(c)), 1.0f));
+            wrote = true;
+          }
+        }
+      if (wrote) fb.mark_touched(1u, tx, ty);
     }
 }
 
@@ -133,6 +143,7 @@ void write_stencil_png(const std::string& path, const Framebuffer& fb) {
 
 void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t) {
   const auto start = std::chrono::steady_clock::now();
+  begin_frame(fb, o);
   const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
   fb.clear_color(0, o.clear_color);
   if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));

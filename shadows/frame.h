@@ -74,7 +74,14 @@ struct PassTimes {
 struct FrameOptions {
   int width = 640, height = 480;
   glm::vec4 clear_color{0.55f, 0.62f, 0.70f, 1.0f};
+  // Clearing only what was touched (design contract 4): the frame buffer and the technique's
+  // own render targets rewrite, on a full clear, only the 64x64 tiles written since the last
+  // full clear to the same value (Framebuffer::set_clear_touched_only); the same bytes.
+  bool clear_touched_only = true;
 };
+
+// What every technique does first with the caller's frame buffer: applies the options' switches.
+inline void begin_frame(Framebuffer& fb, const FrameOptions& o) { fb.set_clear_touched_only(o.clear_touched_only); }
 
 // The frame buffer every technique renders into: target 0 RGBA8 lit image, target 1 R32F
 // visibility of the light (1 = lit), target 2 RGBA32F linear radiance for multi-pass

@@ -447,6 +447,7 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
                                 std::to_string(fb.height()) + " but the frame options say " + std::to_string(o.width) +
                                 "x" + std::to_string(o.height));
   stats_ = {};
+  begin_frame(fb, o);
   const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
 
   auto t0 = Clock::now();
@@ -461,6 +462,7 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
     const int vw = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.width) * cfg.visibility_scale)));
     const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
     if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
+    vis_fb_.set_clear_touched_only(o.clear_touched_only);
     vis_fb_.clear_depth(1.0f);
     depth_prepass(p, vis_fb_, s, cam);
     vf = &vis_fb_;

@@ -77,6 +77,7 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     d.stencil = false;
     depth_fb_ = Framebuffer(d);
   }
+  depth_fb_.set_clear_touched_only(clear_touched_only_);
   depth_fb_.clear_depth(1.0f);
   DrawState st;
   st.depth.test = true;
@@ -117,6 +118,7 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   d.color = {};
   d.stencil = false;
   if (depth_fb_.width() != n) depth_fb_ = Framebuffer(d);
+  depth_fb_.set_clear_touched_only(clear_touched_only_);
   // GL cube-map face orientation (table 8.19): the view axis and the "up" that make window x
   // and y follow the face's s and t.
   static const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
@@ -143,6 +145,8 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
 void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,
                                 const FrameOptions& o, PassTimes& t) {
   auto t0 = Clock::now();
+  begin_frame(fb, o);
+  clear_touched_only_ = o.clear_touched_only;
   used_cube_ = cfg.projection == ShadowProjection::Cube ||
                (cfg.projection == ShadowProjection::Auto && cfg.filter != ShadowFilter::Pcss && needs_cube(s.light, caster_bounds(s)));
   if (used_cube_ && cfg.filter == ShadowFilter::Pcss)

@@ -59,6 +59,9 @@ class ShadowMapTechnique {
   // The same from another light (accumulated shadows place point lights on an area light).
   void render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light, const ShadowMapSettings& cfg);
 
+  // Touched-only clears of the map's depth target (render() takes it from FrameOptions).
+  void set_clear_touched_only(bool on) { clear_touched_only_ = on; }
+
   const Texture2D& shadow_map() const { return map_; }
   const LightView& light_view() const { return light_; }
   // Whether the last frame used the cube map, and the cube map itself.
@@ -74,6 +77,7 @@ class ShadowMapTechnique {
   void render_cube_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
 
   Framebuffer depth_fb_;
+  bool clear_touched_only_ = true;   // for depth_fb_ (FrameOptions::clear_touched_only)
   Texture2D map_{TextureFormat::Depth32F, 1, 1};
   LightView light_;
   TextureCube cube_{TextureFormat::Depth32F, 1};

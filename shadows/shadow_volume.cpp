@@ -180,6 +180,7 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   if (!fb.has_stencil()) throw std::invalid_argument("shadow volumes need a stencil buffer");
   if (!fb.has_color(2)) throw std::invalid_argument("shadow volumes need the RGBA32F radiance target 2 (make_frame_buffer)");
   stats_ = {};
+  begin_frame(fb, o);
   const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
   auto t0 = Clock::now();
   fb.clear_color(0, o.clear_color);
