@@ -12,6 +12,7 @@
 #include "shaders/pcss.h"
 #include "shaders/shadow_cube.h"
 #include "shaders/shadow_map.h"
+#include "shadows/shadow_map_culling.h"
 
 namespace penumbra::shadows {
 
@@ -67,9 +68,19 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
 }
 
 void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light,
-                                           const ShadowMapSettings& cfg) {
+                                           const ShadowMapSettings& cfg, const CameraMatrices* cull_camera) {
   validate(cfg);
-  light_ = fit_light_view(light, caster_bounds(s));
+  light_ = fit_light_view(light, caster_bounds(s));   // every caster, culled or not: the same texels
+  culled_casters_ = 0;
+  const bool cull = cfg.cull_casters && cull_camera != nullptr;
+  // Where the lit pass's fragments can lie: the camera frustum within every object's box.
+  ReceiverVolume frustum;
+  if (cull) {
+    glm::dvec3 lo, hi;
+    scene_box(s, lo, hi);
+    frustum = receiver_volume(cull_camera->view_projection, lo, hi);
+  }
+  const double reach = cull ? shadow_map_read_reach(cfg, light_, frustum) : 0.0;
   if (depth_fb_.width() != cfg.resolution) {
     FramebufferDesc d;
     d.width = d.height = cfg.resolution;
@@ -86,6 +97,10 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
   st.raster.offset_units = cfg.offset_units;
   for (const auto& obj : s.objects) {
     if (!obj.casts_shadow) continue;
+    if (cull && !map_caster_can_matter(world_bounding_sphere(obj), light_.view_projection, cfg.resolution, reach, frustum)) {
+      ++culled_casters_;
+      continue;
+    }
     p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
   }
   map_.copy_depth(depth_fb_);
@@ -149,8 +164,12 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
     throw std::invalid_argument("PCSS with a cube shadow map is not supported: use the frustum projection");
   if (used_cube_ && s.light.type != scene::LightType::Point)
     throw std::invalid_argument("a cube shadow map needs a point light");
+  // The cube path draws every caster: its reads cross face edges (seamless taps), and a point
+  // light among the casters sees them all around; a per-face reach argument is not made.
+  culled_casters_ = 0;
+  const CameraMatrices view_cam = camera_matrices(s.camera, o.width, o.height);
   if (used_cube_) render_cube_map(p, s, cfg);
-  else render_shadow_map(p, s, cfg);
+  else render_shadow_map(p, s, s.light, cfg, &view_cam);
   t.ms.emplace_back("shadow_map", ms_since(t0));
 
   if (used_cube_) {

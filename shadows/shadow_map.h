@@ -39,6 +39,9 @@ struct ShadowMapSettings {
   bool adaptive = false;
   bool early_outs = true;
   std::uint32_t seed = 1;
+  // Leave out of the map pass the casters none of whose texels a fragment in the viewport
+  // can read (shadows/shadow_map_culling.h; design contract 4: the image is identical).
+  bool cull_casters = true;
 };
 
 // Throws std::invalid_argument naming the bad setting.
@@ -54,13 +57,19 @@ class ShadowMapTechnique {
   // Only the shadow-map pass (for tests and the bench).
   void render_shadow_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
   // The same from another light (accumulated shadows place point lights on an area light).
-  void render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light, const ShadowMapSettings& cfg);
+  // With `cull_camera` (and cfg.cull_casters) the casters that cannot matter to a receiver in
+  // that camera's view are left out (culled_casters counts them); the light's view is still
+  // fitted around every caster.
+  void render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light, const ShadowMapSettings& cfg,
+                         const CameraMatrices* cull_camera = nullptr);
 
   const Texture2D& shadow_map() const { return map_; }
   const LightView& light_view() const { return light_; }
   // Whether the last frame used the cube map, and the cube map itself.
   bool used_cube() const { return used_cube_; }
   const TextureCube& cube_map() const { return cube_; }
+  // Casters left out of the last map pass (ShadowMapSettings::cull_casters).
+  std::uint64_t culled_casters() const { return culled_casters_; }
   float cube_near() const { return cube_near_; }
   float cube_far() const { return cube_far_; }
 
@@ -75,6 +84,7 @@ class ShadowMapTechnique {
   LightView light_;
   TextureCube cube_{TextureFormat::Depth32F, 1};
   bool used_cube_ = false;
+  std::uint64_t culled_casters_ = 0;
   float cube_near_ = 0.05f, cube_far_ = 100.0f;
 };
 
