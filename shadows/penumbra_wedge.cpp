@@ -12,6 +12,7 @@
 #include <glm/trigonometric.hpp>
 
 #include "shadows/shadow_map.h"
+#include "shadows/wedge_culling.h"
 
 namespace penumbra::shadows {
 
@@ -318,6 +319,26 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
       zpass = zpass && eye_outside_volumes(extents.back(), light.centre, s.camera.eye, eye_margin_);
   }
   stats_.umbra_zpass = zpass;
+  // The box of every receiver, grown to hold the eye and its near plane (z-pass crossings lie
+  // between the eye and a receiver).
+  const glm::vec3 lo = glm::min(box_lo_, s.camera.eye - glm::vec3(eye_margin_));
+  const glm::vec3 hi = glm::max(box_hi_, s.camera.eye + glm::vec3(eye_margin_));
+  // Caster culling (shadows/wedge_culling.h): decided here, before any of a caster's geometry is
+  // drawn, from exactly the setups its umbra and wedge draws use. The receivers' box, the z-pass
+  // choice and the light are those of every caster, culled or not.
+  culled_.assign(s.objects.size(), 0);
+  if (cfg.cull_casters) {
+    const shaders::WedgeSetup ws = wedge_setup(s, light);
+    for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+      const auto& obj = s.objects[oi];
+      if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+      const WedgeCasterDraws draws{umbra_setup(obj, extents[oi], light.centre, lo, hi), !zpass, ws};
+      if (!wedge_caster_can_reach_view(obj, draws, cam.view_projection)) {
+        culled_[oi] = 1;
+        ++stats_.culled_casters;
+      }
+    }
+  }
   DrawState caps = additive_visibility_state();
   caps.depth.test = true;
   caps.depth.write = false;
@@ -338,11 +359,7 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
   qfs.zpass = zpass;
   for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
     const auto& obj = s.objects[oi];
-    if (!obj.casts_shadow || obj.adjacency.empty()) continue;
-    // The box of every receiver, grown to hold the eye and its near plane (z-pass crossings lie
-    // between the eye and a receiver).
-    const glm::vec3 lo = glm::min(box_lo_, s.camera.eye - glm::vec3(eye_margin_));
-    const glm::vec3 hi = glm::max(box_hi_, s.camera.eye + glm::vec3(eye_margin_));
+    if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
     shaders::UmbraSetup setup = umbra_setup(obj, extents[oi], light.centre, lo, hi);
     for (const shaders::UmbraPart part : {shaders::UmbraPart::Caps, shaders::UmbraPart::Quads}) {
       if (zpass && part == shaders::UmbraPart::Caps) continue;
@@ -372,8 +389,7 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
   umbra_ = f.color(1).floats();
 }
 
-void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const PreparedScene& s, const AreaLight& light,
-                                          const CameraMatrices& cam, const PenumbraWedgeSettings& cfg) {
+shaders::WedgeSetup PenumbraWedgeTechnique::wedge_setup(const PreparedScene& s, const AreaLight& light) const {
   shaders::WedgeSetup setup;
   setup.light_centre = light.centre;
   setup.plane_radius = light_bound(light) * (1.0f + shaders::kWedgeMargin);
@@ -384,6 +400,12 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
   setup.box_hi = box_hi_;
   // Receivers stay this far inside the cut (well over rasterization and depth rounding).
   setup.box_margin = 1e-3f * (glm::length(box_hi_ - box_lo_) + glm::length(box_lo_ - light.centre));
+  return setup;
+}
+
+void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const PreparedScene& s, const AreaLight& light,
+                                          const CameraMatrices& cam, const PenumbraWedgeSettings& cfg) {
+  const shaders::WedgeSetup setup = wedge_setup(s, light);
 
   if (cfg.coverage == WedgeCoverage::Lut) {
     const CoverageShape shape = light.shape == LightShape::Sphere ? CoverageShape::Disk : CoverageShape::Square;
@@ -407,8 +429,9 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
     if (cfg.extrusion == Extrusion::Cpu) {
       cpu_vertices_.clear();
       cpu_indices_.clear();
-      for (const auto& obj : s.objects) {
-        if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+      for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+        const auto& obj = s.objects[oi];
+        if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
         extrude_wedges_cpu(obj, setup, pass, cpu_vertices_, cpu_indices_, &drawn, &stats_.wedges_clamped);
       }
       if (!cpu_indices_.empty()) {
@@ -420,8 +443,9 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
         stats_.wedge_fragments_shaded += ds.fragments_shaded;
       }
     } else {
-      for (const auto& obj : s.objects) {
-        if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+      for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+        const auto& obj = s.objects[oi];
+        if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
         std::atomic<std::uint64_t> clamped{0};
         const DrawStats ds = p.draw(f, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
                                     shaders::PenumbraWedgeGS{cam.view_projection, setup, pass, &clamped}, fs);

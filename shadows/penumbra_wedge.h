@@ -36,6 +36,9 @@ struct PenumbraWedgeSettings {
   // The wedge-plane test before any coverage work (design contract 4: a switchable skip; the
   // image is bit-identical with it off).
   bool wedge_plane_rejection = true;
+  // Skip the umbra volumes and wedges of casters none of whose primitives can produce a fragment
+  // in the viewport (shadows/wedge_culling.h; design contract 4: the image is identical).
+  bool cull_casters = true;
 };
 
 // Throws std::invalid_argument naming the bad setting.
@@ -55,6 +58,7 @@ struct PenumbraWedgeStats {
   std::uint64_t wedge_fragments = 0;    // rasterized wedge fragments
   std::uint64_t wedge_fragments_shaded = 0;   // that passed the depth test and ran the shader
   bool umbra_zpass = false;             // the umbra was counted z-pass (eye outside every volume)
+  std::uint64_t culled_casters = 0;     // casters whose umbra and wedges were skipped (cull_casters)
 };
 
 // The coverage shape of an area light and the light as the shaders see it.
@@ -109,6 +113,8 @@ class PenumbraWedgeTechnique {
  private:
   void umbra_pass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                   const CameraMatrices& cam, const PenumbraWedgeSettings& cfg);
+  // The wedge uniforms of this frame (after umbra_pass has set the receivers' box).
+  shaders::WedgeSetup wedge_setup(const PreparedScene& s, const AreaLight& light) const;
   void wedge_passes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                     const CameraMatrices& cam, const PenumbraWedgeSettings& cfg);
 
@@ -125,6 +131,7 @@ class PenumbraWedgeTechnique {
   glm::vec3 box_lo_{0.0f}, box_hi_{0.0f};   // every object (receiver) of the last frame
   bool force_zfail_ = false;
   bool unbounded_wedges_ = false;
+  std::vector<char> culled_;   // per object of the last frame: umbra and wedges skipped
 };
 
 }  // namespace penumbra::shadows
