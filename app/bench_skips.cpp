@@ -48,6 +48,10 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {"--samples", "4"},
        [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+      {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf", {},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+      {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
   };
   return k;
 }

@@ -47,7 +47,8 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
   cmd->add_flag("--no-wedge-plane-rejection", a.no_wedge_plane_rejection,
                 "wedges: run the coverage for every wedge fragment (the skip's image is identical)");
   cmd->add_flag("--no-caster-culling", a.no_caster_culling,
-                "Shadow volumes: extrude every caster, also those whose volume cannot reach the view (the skip's image is identical)");
+                "Draw every caster: shadow volumes that cannot reach the view, shadow-map casters whose texels no visible "
+                "fragment reads, wedges that cannot reach the view (the skip's image is identical)");
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
 }
 
@@ -66,6 +67,7 @@ shadows::ShadowMapSettings map_settings(const AlgoArgs& a, const scene::Light& l
   s.adaptive = a.adaptive;
   s.early_outs = !a.no_early_out;
   s.seed = a.seed;
+  s.cull_casters = !a.no_caster_culling;
   // The emitter's width: the sphere's diameter, or the rectangle's larger side.
   s.light_size = l.shape == scene::LightShape::Sphere ? 2.0f * l.radius : std::max(l.size.x, l.size.y);
   s.projection = a.shadow_projection == "cube" ? shadows::ShadowProjection::Cube
@@ -102,6 +104,7 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
   } else if (a.algo == "shadowmap" || a.algo == "pcf" || a.algo == "pcss") {
     static thread_local shadows::ShadowMapTechnique tech;
     tech.render(p, fb, ps, map_settings(a, ps.light), o, t);
+    stats.values.emplace_back("culled_casters", static_cast<double>(tech.culled_casters()));
   } else if (a.algo == "sv-zpass" || a.algo == "sv-zfail") {
     static thread_local shadows::ShadowVolumeTechnique tech;
     const scene::Light lights[1] = {ps.light};
@@ -126,6 +129,7 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     s.coverage = a.coverage == "lut" ? shadows::WedgeCoverage::Lut : shadows::WedgeCoverage::Exact;
     s.visibility_scale = a.visibility_scale;
     s.wedge_plane_rejection = !a.no_wedge_plane_rejection;
+    s.cull_casters = !a.no_caster_culling;
     // The scene's light (with --light-shape / --light-radius / --light-size applied), aimed at the
     // casters as for accum and the ground truth: all three see the same emitter.
     const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
@@ -138,6 +142,7 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     stats.values.emplace_back("wedge_triangles", static_cast<double>(w.wedge_triangles));
     stats.values.emplace_back("wedge_fragments", static_cast<double>(w.wedge_fragments));
     stats.values.emplace_back("wedge_fragments_shaded", static_cast<double>(w.wedge_fragments_shaded));
+    stats.values.emplace_back("culled_casters", static_cast<double>(w.culled_casters));
   } else {
     throw std::invalid_argument("unknown algorithm '" + a.algo + "'");
   }

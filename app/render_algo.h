@@ -34,7 +34,7 @@ struct AlgoArgs {
   std::string coverage = "exact";           // wedges: exact|lut
   float visibility_scale = 1.0f;            // wedges: visibility buffer / frame, (0, 1]
   bool no_wedge_plane_rejection = false;    // wedges: disable the wedge-plane skip (same image)
-  bool no_caster_culling = false;          // sv-*, accum: a volume for every caster (same image)
+  bool no_caster_culling = false;          // sv-*, accum, shadow maps, wedges: draw every caster (same image)
   std::uint32_t seed = 1;
 };
 
