@@ -7,9 +7,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/load.h"
 
@@ -52,8 +55,42 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
        [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+      // The same where it fires. The copies widen the casters' bounds around the light, which
+      // would pick a cube map (never culled) for pcf: the frustum projection is asked for.
+      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling", "bunny-offscreen"},
+      {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf",
+       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling",
+       "bunny-offscreen"},
+      {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
+       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling", "bunny-offscreen"},
   };
   return k;
+}
+
+scene::Scene skips_scene(const std::string& name) {
+  scene::SceneOptions so;
+  so.light.radius = 0.3f;  // the sweep's medium light
+  if (name == "bunny") return scene::load_scene("bunny", so);
+  if (name == "bunny-offscreen") {
+    scene::Scene s = scene::load_scene("bunny", so);
+    s.name = name;
+    const scene::Object* bunny = nullptr;
+    for (const auto& o : s.objects)
+      if (o.casts_shadow) bunny = &o;
+    if (!bunny) throw std::invalid_argument("skips: the bunny scene has no caster");
+    const scene::Object copy = *bunny;
+    // Beside the view (the camera at (1.5, 6.5, 13) looks at (0, 2, 0)) and behind it; the light
+    // at (-6, 12, 5) throws their shadows further out.
+    for (const glm::vec3 at : {glm::vec3(-24.0f, 0.0f, -2.0f), glm::vec3(24.0f, 0.0f, -4.0f), glm::vec3(-14.0f, 0.0f, 22.0f),
+                               glm::vec3(12.0f, 0.0f, 24.0f)}) {
+      scene::Object o = copy;
+      o.transform = glm::translate(glm::mat4(1.0f), at) * copy.transform;
+      s.objects.push_back(std::move(o));
+    }
+    return s;
+  }
+  throw std::invalid_argument("skips: unknown scene '" + name + "'");
 }
 
 namespace {
@@ -119,10 +156,7 @@ SkipsResult run_skips(const SweepOptions& o) {
   const bool fixed = o.width > 0 && o.height > 0;
   const int w = fixed ? o.width : o.quick ? 320 : 640, h = fixed ? o.height : o.quick ? 240 : 480;
   const int frames = std::max(1, o.frames);
-  scene::SceneOptions so;
-  so.light.radius = 0.3f;  // the sweep's medium light
-  const scene::Scene sc = scene::load_scene("bunny", so);
-  const shadows::PreparedScene ps = shadows::prepare(sc);
+  std::map<std::string, std::pair<scene::Scene, shadows::PreparedScene>> scenes;
   shadows::FrameOptions fo;
   fo.width = w;
   fo.height = h;
@@ -136,11 +170,19 @@ SkipsResult run_skips(const SweepOptions& o) {
     row.algo = sw.algo;
     row.knobs = join_words(sw.knobs);
     row.off_text = sw.off_text;
+    row.scene = sw.scene;
     row.width = w;
     row.height = h;
     row.threads = 2;
     row.frames = frames;
     try {
+      if (!scenes.count(sw.scene)) {
+        scene::Scene sc = skips_scene(sw.scene);
+        shadows::PreparedScene ps = shadows::prepare(sc);
+        scenes.emplace(sw.scene, std::make_pair(std::move(sc), std::move(ps)));
+      }
+      const scene::Scene& sc = scenes.at(sw.scene).first;
+      const shadows::PreparedScene& ps = scenes.at(sw.scene).second;
       PipelineOptions po_on{.threads = 2}, po_off{.threads = 2};
       AlgoArgs a_on = parse_algo(sw.algo, sw.knobs), a_off = a_on;
       sw.off(po_off, a_off);
@@ -172,7 +214,8 @@ SkipsResult run_skips(const SweepOptions& o) {
       row.failure = e.what();
     }
     if (o.log) {
-      std::fprintf(o.log, "[skips %zu/%zu] %s on %s: ", i + 1, rows.size(), row.name.c_str(), row.algo.c_str());
+      std::fprintf(o.log, "[skips %zu/%zu] %s on %s%s: ", i + 1, rows.size(), row.name.c_str(), row.algo.c_str(),
+                   row.scene == "bunny" ? "" : (" (" + row.scene + ")").c_str());
       if (!row.failure.empty()) std::fprintf(o.log, "FAILED: %s\n", row.failure.c_str());
       else
         std::fprintf(o.log, "on %.2f ms, off %.2f ms, off/on %.3f, image %s\n", row.ms_on, row.ms_off, row.ratio,
@@ -187,13 +230,13 @@ SkipsResult run_skips(const SweepOptions& o) {
 }
 
 std::string skips_csv_header() {
-  return "skip,algo,knobs,off,res,threads,frames,ms_on,ms_off,ratio_off_on,image_identical,stats_on,stats_off,failure";
+  return "skip,algo,scene,knobs,off,res,threads,frames,ms_on,ms_off,ratio_off_on,image_identical,stats_on,stats_off,failure";
 }
 
 std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
   std::ostringstream m;
   m << "# Skips (design contract 4): each on and off\n\n";
-  m << "Bunny scene, medium light (sphere radius 0.3), "
+  m << "Bunny scene (bunny-offscreen: with four copies of the bunny out of view), medium light (sphere radius 0.3), "
     << (r.rows.empty() ? std::string("-") : std::to_string(r.rows[0].width) + "x" + std::to_string(r.rows[0].height))
     << ", 2 threads; per side one warm-up frame, then " << std::max(1, o.frames)
     << " timed frames, on and off alternating (medians). `off / on` > 1: the skip saves time. "
@@ -202,7 +245,8 @@ std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
   m << "| skip | what it skips | algo | off by | ms on | ms off | off / on | image identical | counters on (off where different) |\n";
   m << "|---|---|---|---|---|---|---|---|---|\n";
   for (const SkipRow& row : r.rows) {
-    m << "| " << row.name << " | " << row.what << " | " << row.algo << (row.knobs.empty() ? "" : " " + row.knobs) << " | `"
+    m << "| " << row.name << " | " << row.what << " | " << row.algo << (row.knobs.empty() ? "" : " " + row.knobs)
+      << (row.scene == "bunny" ? "" : " (" + row.scene + ")") << " | `"
       << row.off_text << "` | ";
     if (!row.failure.empty()) {
       m << "failed: " << row.failure << " | | | | |\n";
@@ -224,7 +268,7 @@ std::vector<std::string> write_skips_outputs(const SweepOptions& o, const SkipsR
   std::string csv = skips_csv_header() + "\n";
   for (const SkipRow& row : r.rows) {
     std::ostringstream l;
-    l << row.name << ',' << row.algo << ',' << row.knobs << ',' << row.off_text << ',' << row.width << 'x' << row.height << ','
+    l << row.name << ',' << row.algo << ',' << row.scene << ',' << row.knobs << ',' << row.off_text << ',' << row.width << 'x' << row.height << ','
       << row.threads << ',' << row.frames << ',';
     if (row.failure.empty())
       l << row.ms_on << ',' << row.ms_off << ',' << row.ratio << ',' << (row.image_identical ? "true" : "false") << ','

@@ -20,13 +20,16 @@ struct SkipSwitch {
   // Turns the skip off (pipeline option or algorithm flag); the other side keeps the defaults.
   std::function<void(PipelineOptions&, AlgoArgs&)> off;
   std::string off_text;             // how to turn it off, for the table (e.g. "--no-caster-culling")
+  // The scene (skips_scene): "bunny", or "bunny-offscreen", the bunny with copies of it out of
+  // view whose shadows fall away from it (for caster culling, which the bunny alone never fires).
+  std::string scene = "bunny";
 };
 
 // The skips of design contract 4 that have a switch, in table order.
 const std::vector<SkipSwitch>& skip_switches();
 
 struct SkipRow {
-  std::string name, what, algo, knobs, off_text;
+  std::string name, what, algo, knobs, off_text, scene;
   int width = 0, height = 0, threads = 2, frames = 0;
   double ms_on = 0, ms_off = 0;     // medians of the timed frames
   double ratio = 0;                 // ms_off / ms_on: > 1 means the skip saves time
@@ -40,6 +43,9 @@ struct SkipsResult {
   std::string load_before, load_after;
   double seconds = 0;
 };
+
+// The scene of a skips row by name (SkipSwitch::scene); the medium light (sphere radius 0.3).
+scene::Scene skips_scene(const std::string& name);
 
 // The bunny (medium light) at 640x480, 2 threads (quick: 320x240; o.width/o.height when set),
 // o.frames timed frames per side after one warm-up each, on and off alternating (the order of

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace penumbra::shadows {
@@ -40,6 +41,8 @@ bool wedge_caster_can_reach_view(const DrawableObject& o, const WedgeCasterDraws
   std::array<glm::vec3, 6> w;
   std::vector<glm::vec4> strip;
   strip.reserve(8);
+  shaders::WedgeSetup all_passes = draws.wedges;
+  all_passes.eye_margin = -std::numeric_limits<float>::infinity();
   bool reach = false;
   for (std::size_t t = 0; t + 5 < o.adjacency.size() && !reach; t += 6) {
     // World positions exactly as VolumeVS and extrude_*_cpu compute them.
@@ -57,10 +60,12 @@ bool wedge_caster_can_reach_view(const DrawableObject& o, const WedgeCasterDraws
             strip.clear();
           });
     }
-    for (const shaders::WedgePass pass : {shaders::WedgePass::Outside, shaders::WedgePass::NearEye})
-      shaders::wedges_of_triangle(tri, draws.wedges, pass, [&](const shaders::WedgeGeometry& g, const shaders::WedgeData&) {
-        reach = reach || !outside_view_side(g.v, m);
-      });
+    // Both passes at once: wedge_pass only sorts a wedge into a pass (eye and eye_margin are read
+    // nowhere else), and with an infinite negative margin every wedge counts as Outside.
+    shaders::wedges_of_triangle(tri, all_passes, shaders::WedgePass::Outside,
+                                [&](const shaders::WedgeGeometry& g, const shaders::WedgeData&) {
+                                  reach = reach || !outside_view_side(g.v, m);
+                                });
   }
   return reach;
 }
