@@ -105,32 +105,10 @@ scene::Scene skips_scene(const std::string& name) {
 
 namespace {
 
-std::string loadavg_text() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  if (!(f >> a >> b >> c)) return "unknown";
-  return a + " " + b + " " + c;
-}
-
 std::string join_words(const std::vector<std::string>& v) {
   std::string s;
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + v[i];
   return s;
-}
-
-AlgoArgs parse_algo(const std::string& algo, const std::vector<std::string>& knobs) {
-  CLI::App cli{"skips row"};
-  AlgoArgs a;
-  add_algo_options(&cli, a);
-  std::vector<std::string> args = {"--algo", algo};
-  args.insert(args.end(), knobs.begin(), knobs.end());
-  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
-  try {
-    cli.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw std::invalid_argument("skips: cannot apply '--algo " + algo + " " + join_words(knobs) + "': " + e.what());
-  }
-  return a;
 }
 
 double median_of(std::vector<double> v) {
@@ -162,7 +140,7 @@ std::string stats_text(const std::vector<std::pair<std::string, double>>& s, con
 SkipsResult run_skips(const SweepOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   SkipsResult res;
-  res.load_before = loadavg_text();
+  res.load_before = load_average();
   const bool fixed = o.width > 0 && o.height > 0;
   const int w = fixed ? o.width : o.quick ? 320 : 640, h = fixed ? o.height : o.quick ? 240 : 480;
   const int frames = std::max(1, o.frames);
@@ -194,7 +172,7 @@ SkipsResult run_skips(const SweepOptions& o) {
       const scene::Scene& sc = scenes.at(sw.scene).first;
       const shadows::PreparedScene& ps = scenes.at(sw.scene).second;
       PipelineOptions po_on{.threads = 2}, po_off{.threads = 2};
-      AlgoArgs a_on = parse_algo(sw.algo, sw.knobs), a_off = a_on;
+      AlgoArgs a_on = parse_algo_args(sw.algo, sw.knobs, "skips"), a_off = a_on;
       sw.off(po_off, a_off);
       Pipeline p_on(po_on), p_off(po_off);
       Framebuffer fb_on = shadows::make_frame_buffer(w, h), fb_off = shadows::make_frame_buffer(w, h);
@@ -234,7 +212,7 @@ SkipsResult run_skips(const SweepOptions& o) {
     }
     res.rows.push_back(std::move(row));
   }
-  res.load_after = loadavg_text();
+  res.load_after = load_average();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }

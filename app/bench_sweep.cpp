@@ -74,32 +74,10 @@ std::vector<std::string> with(std::vector<std::string> knobs, const std::string&
 
 // The algorithm flags as `penumbra bench` parses them, so the sweep accepts exactly what the
 // command line does (and the wedges' flags need nothing here but their names).
-AlgoArgs parse_knobs(const std::string& algo, const std::vector<std::string>& knobs) {
-  CLI::App cli{"sweep point"};
-  AlgoArgs a;
-  add_algo_options(&cli, a);
-  std::vector<std::string> args = {"--algo", algo};
-  args.insert(args.end(), knobs.begin(), knobs.end());
-  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
-  try {
-    cli.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw std::invalid_argument("sweep: cannot apply '--algo " + algo + " " + join(knobs, " ") + "': " + e.what());
-  }
-  return a;
-}
-
 std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 14695981039346656037ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
   return h;
-}
-
-std::string loadavg() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  if (!(f >> a >> b >> c)) return "unknown";
-  return a + " " + b + " " + c;
 }
 
 
@@ -166,7 +144,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
     p.threads = t;
     p.algo = algo;
     p.knobs = std::move(knobs);
-    (void)parse_knobs(p.algo, p.knobs);  // refuse a bad knob before hours of running
+    (void)parse_algo_args(p.algo, p.knobs, "sweep");  // refuse a bad knob before hours of running
     const std::string k = p.key();
     auto it = index.find(k);
     if (it == index.end()) {
@@ -259,7 +237,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
 SweepResult run_sweep(const SweepOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   SweepResult res;
-  res.load_before = loadavg();
+  res.load_before = load_average();
   const std::vector<SweepPoint> plan = sweep_plan(o);
   const int truth_samples = truth_samples_of(o);
 
@@ -307,7 +285,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       cfg.truth_samples = truth_samples;
       try {
         if (!load_failure.empty()) throw std::runtime_error(load_failure);
-        cfg.algo = parse_knobs(p.algo, p.knobs);
+        cfg.algo = parse_algo_args(p.algo, p.knobs, "sweep");
         auto& pl = pipelines[p.threads];
         if (!pl) pl = std::make_unique<Pipeline>(PipelineOptions{.threads = p.threads});
         Framebuffer fb = shadows::make_frame_buffer(p.width, p.height);
@@ -353,7 +331,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       res.rows.push_back(std::move(row));
     }
   }
-  res.load_after = loadavg();
+  res.load_after = load_average();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return res;
 }

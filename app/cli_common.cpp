@@ -74,4 +74,11 @@ void write_text(const std::string& path, const std::string& text) {
   }
 }
 
+std::string load_average() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  if (!(f >> a >> b >> c)) return "unknown";
+  return a + " " + b + " " + c;
+}
+
 }  // namespace penumbra::app

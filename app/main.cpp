@@ -238,28 +238,14 @@ int run_stress(const StressArgs& a, const std::string& command) {
   o.dump_dir = a.dump;
   o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra stress: %s\n", line.c_str()); };
   const app::StressReport r = app::run_stress(o);
-  const std::filesystem::path out(a.out);
-  if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  const std::filesystem::path tmp = out.string() + ".tmp";
-  {
-    std::FILE* f = std::fopen(tmp.string().c_str(), "wb");
-    if (!f) throw std::runtime_error(a.out + ": cannot write the stress report");
-    std::string md = app::stress_markdown(r, command);
-    std::string load = "?";
-    if (std::FILE* la = std::fopen("/proc/loadavg", "r")) {
-      char buf[64] = {};
-      if (std::fgets(buf, sizeof buf, la)) load = std::string(buf).substr(0, std::string(buf).find(' '));
-      std::fclose(la);
-    }
-    const std::time_t now = std::time(nullptr);
-    char date[32] = {};
-    std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
-    md.insert(md.find('\n') + 1, "\nMachine: 2-core AMD EPYC VM, Debian 12, GCC 12.2, Release build; " + std::string(date) +
-                                    "; load average (1 min) at the end of the run: " + load + ".\n");
-    const bool ok = std::fwrite(md.data(), 1, md.size(), f) == md.size();
-    if (std::fclose(f) != 0 || !ok) throw std::runtime_error(a.out + ": cannot write the stress report");
-  }
-  std::filesystem::rename(tmp, out);
+  std::string md = app::stress_markdown(r, command);
+  const std::string load = app::load_average();
+  const std::time_t now = std::time(nullptr);
+  char date[32] = {};
+  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+  md.insert(md.find('\n') + 1, "\nMachine: 2-core AMD EPYC VM, Debian 12, GCC 12.2, Release build; " + std::string(date) +
+                                  "; load average (1 min) at the end of the run: " + load.substr(0, load.find(' ')) + ".\n");
+  app::write_text(a.out, md);
   std::printf("%s", (a.format == "json" ? app::stress_json(r) : app::stress_text(r)).c_str());
   return r.failures() == 0 ? 0 : 1;
 }

@@ -1,5 +1,6 @@
 // `penumbra bench --peer`: penumbra and Mesa llvmpipe in alternation, and the ratio table.
 #include "app/peer_command.h"
+#include "app/cli_common.h"
 
 #include <sys/wait.h>
 
@@ -175,12 +176,9 @@ std::vector<PeerRow> run_peer_bench(const scene::Scene& sc, const PeerBenchOptio
 
 std::string peer_table_markdown(const std::vector<PeerRow>& rows, const PeerBenchOptions& o) {
   std::ostringstream s;
-  double load[3] = {0, 0, 0};
-  if (std::ifstream la("/proc/loadavg"); la) la >> load[0] >> load[1] >> load[2];
   s << "penumbra vs llvmpipe: scene " << o.scene_name << ", " << o.width << "x" << o.height << ", " << o.threads
     << " threads, median of " << o.frames << " frames per measurement, " << o.rounds
-    << " rounds in alternation (penumbra, llvmpipe, ...); load average " << fixed(load[0], 2) << " " << fixed(load[1], 2)
-    << " " << fixed(load[2], 2) << " at the end\n";
+    << " rounds in alternation (penumbra, llvmpipe, ...); load average " << load_average() << " at the end\n";
   if (!rows.empty() && !rows[0].renderer.empty()) s << "peer renderer: " << rows[0].renderer << "\n";
   s << "\n| algo | res | threads | penumbra ms | llvmpipe ms | llvmpipe / penumbra | per-round range | target >= 2 |\n"
     << "|---|---|---|---|---|---|---|---|\n";

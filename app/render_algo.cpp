@@ -56,6 +56,23 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
   cmd->add_option("--seed", a.seed, "Seed of every sampling pattern")->capture_default_str();
 }
 
+AlgoArgs parse_algo_args(const std::string& algo, const std::vector<std::string>& knobs, const std::string& context) {
+  CLI::App cli{context};
+  AlgoArgs a;
+  add_algo_options(&cli, a);
+  std::vector<std::string> args = {"--algo", algo};
+  args.insert(args.end(), knobs.begin(), knobs.end());
+  std::string text = "--algo " + algo;
+  for (const auto& k : knobs) text += " " + k;
+  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments reversed
+  try {
+    cli.parse(args);
+  } catch (const CLI::ParseError& e) {
+    throw std::invalid_argument(context + ": cannot apply '" + text + "': " + e.what());
+  }
+  return a;
+}
+
 namespace {
 
 shadows::ShadowMapSettings map_settings(const AlgoArgs& a, const scene::Light& l) {

@@ -45,6 +45,10 @@ const std::vector<std::string>& algorithm_names();
 
 void add_algo_options(CLI::App* cmd, AlgoArgs& a);
 
+// The algorithm options of `--algo algo` followed by `knobs` (e.g. {"--pcf", "5"}), parsed as
+// the command line would; throws std::invalid_argument starting with `context` on a bad knob.
+AlgoArgs parse_algo_args(const std::string& algo, const std::vector<std::string>& knobs, const std::string& context);
+
 // Statistics beyond the pass times (silhouette edges, volume triangles, ...), as JSON keys.
 struct FrameStats {
   std::vector<std::pair<std::string, double>> values;

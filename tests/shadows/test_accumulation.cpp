@@ -12,15 +12,6 @@
 using namespace penumbra;
 using namespace penumbra::shadows;
 
-namespace {
-FrameOptions frame(int w, int h) {
-  FrameOptions fo;
-  fo.width = w;
-  fo.height = h;
-  return fo;
-}
-}  // namespace
-
 TEST(Accumulation, OneSampleEqualsHardShadowOfThatSample) {
   const PreparedScene ps = prepare(scene::make_default_scene());
   const AreaLight light = area_light_from(ps.light, LightShape::Sphere, 0.5f, glm::vec2(0.0f));
@@ -30,7 +21,7 @@ TEST(Accumulation, OneSampleEqualsHardShadowOfThatSample) {
   Framebuffer a = make_frame_buffer(160, 120);
   PassTimes t;
   AccumulationTechnique acc;
-  acc.render(p, a, ps, light, cfg, frame(160, 120), t);
+  acc.render(p, a, ps, light, cfg, FrameOptions{.width = 160, .height = 120}, t);
 
   const std::vector<glm::vec3> lights = accumulation_lights(light, caster_bounds(ps).centre(), 1, cfg.seed);
   scene::Light one = ps.light;
@@ -38,7 +29,7 @@ TEST(Accumulation, OneSampleEqualsHardShadowOfThatSample) {
   Framebuffer b = make_frame_buffer(160, 120);
   ShadowVolumeTechnique sv;
   const scene::Light ls[1] = {one};
-  sv.render(p, b, ps, ls, ShadowVolumeSettings{}, frame(160, 120), t);
+  sv.render(p, b, ps, ls, ShadowVolumeSettings{}, FrameOptions{.width = 160, .height = 120}, t);
   EXPECT_EQ(a.color(1).floats(), b.color(1).floats());
 }
 
@@ -55,7 +46,7 @@ TEST(Accumulation, VolumesAndShadowMapsAgree) {
     Framebuffer fb = make_frame_buffer(160, 120);
     PassTimes t;
     AccumulationTechnique acc;
-    acc.render(p, fb, ps, light, cfg, frame(160, 120), t);
+    acc.render(p, fb, ps, light, cfg, FrameOptions{.width = 160, .height = 120}, t);
     vis[k] = fb.color(1).floats();
     if (k == 0) write_png(test_output_path("accumulation/default_16.png"), fb.color(0));
     for (float v : vis[k]) {

@@ -33,13 +33,6 @@ PreparedScene low_light_scene() {
   return prepare(s);
 }
 
-FrameOptions options(int w, int h) {
-  FrameOptions fo;
-  fo.width = w;
-  fo.height = h;
-  return fo;
-}
-
 }  // namespace
 
 // The shader-level contract: for random fragments and lookup values the output is the same
@@ -116,7 +109,7 @@ TEST(LightFacingRejection, ShadowMapFramesIdenticalWithTheSkipOnAndOff) {
       Framebuffer fb = make_frame_buffer(160, 120);
       PassTimes t;
       ShadowMapTechnique tech;
-      tech.render(p, fb, ps, cfg, options(160, 120), t);
+      tech.render(p, fb, ps, cfg, FrameOptions{.width = 160, .height = 120}, t);
       return fb;
     };
     const Framebuffer on = render(true), off = render(false);

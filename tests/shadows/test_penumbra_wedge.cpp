@@ -27,13 +27,6 @@ using namespace penumbra::shadows;
 
 namespace {
 
-FrameOptions frame(int w, int h) {
-  FrameOptions fo;
-  fo.width = w;
-  fo.height = h;
-  return fo;
-}
-
 struct Skips {
   bool force_zfail = false, unbounded = false;
 };
@@ -52,7 +45,7 @@ WedgeFrame render_wedges(const PreparedScene& ps, const AreaLight& light, const 
   PenumbraWedgeTechnique tech;
   tech.set_force_zfail(skips.force_zfail);
   tech.set_unbounded_wedges(skips.unbounded);
-  tech.render(p, f.fb, ps, light, cfg, frame(w, h), t);
+  tech.render(p, f.fb, ps, light, cfg, FrameOptions{.width = w, .height = h}, t);
   f.raw = tech.raw_visibility();
   f.umbra = tech.umbra();
   f.stats = tech.stats();
@@ -566,7 +559,7 @@ TEST(PenumbraWedge, BunnyAgainstAccumulatedHardShadowsAndGroundTruth) {
     as.samples = 1024;
     PassTimes t;
     AccumulationTechnique tech;
-    tech.render(p, acc, ps, light, as, frame(w, h), t);
+    tech.render(p, acc, ps, light, as, FrameOptions{.width = w, .height = h}, t);
     const VisibilityImage truth = gt.visibility(f.fb, cam, light, 1024);
     const std::vector<std::uint8_t> mask = receiver_mask(truth, true);
     const std::vector<float> wv = target1(f.fb), av = target1(acc);
@@ -723,5 +716,5 @@ TEST(PenumbraWedge, SettingsAreValidated) {
   Framebuffer fb = make_frame_buffer(64, 48);
   PassTimes t;
   PenumbraWedgeTechnique tech;
-  EXPECT_THROW(tech.render(p, fb, ps, PenumbraWedgeSettings{}, frame(80, 60), t), std::invalid_argument);
+  EXPECT_THROW(tech.render(p, fb, ps, PenumbraWedgeSettings{}, FrameOptions{.width = 80, .height = 60}, t), std::invalid_argument);
 }
