@@ -40,7 +40,7 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
       {"fast_no_shader", "depth-only shadow-map pass without fragment-stage calls", "pcf", {},
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
-      {"pcss_early_outs", "PCSS: no filtering without blockers / in the umbra", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
+      {"pcss_early_outs", "PCSS: no filter where its footprint is provably all lit / all blocked", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
        "--no-early-out"},
       {"wedge_plane_rejection", "wedges: no coverage for fragments outside the wedge planes", "wedges", {},
        [](P&, A& a) { a.no_wedge_plane_rejection = true; }, "--no-wedge-plane-rejection"},

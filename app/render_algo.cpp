@@ -28,7 +28,7 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a) {
   cmd->add_option("--filter-grid", a.filter_grid, "PCSS filter grid N (N x N)")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_flag("--poisson", a.poisson, "PCSS: Poisson-disk taps rotated per pixel");
   cmd->add_flag("--adaptive", a.adaptive, "PCSS: adaptive filter size");
-  cmd->add_flag("--no-early-out", a.no_early_out, "PCSS: disable the no-blocker / umbra early outs");
+  cmd->add_flag("--no-early-out", a.no_early_out, "PCSS: disable the (exact) lit / umbra early outs");
   cmd->add_option("--offset-factor", a.offset_factor, "Shadow map polygon offset factor")->capture_default_str();
   cmd->add_option("--offset-units", a.offset_units, "Shadow map polygon offset units")->capture_default_str();
   cmd->add_option("--shadow-projection", a.shadow_projection, "Shadow map projection: auto, frustum, or cube (omni)")

@@ -3,7 +3,7 @@
 // global operator new tracks the live heap bytes; the peak over the frames (above what was live
 // before: the prepared scene) is compared with the byte size of the frame's buffers (the frame
 // buffer's targets, depth and stencil, plus for shadow maps the depth render target and the
-// texture it is copied to). Also reported: the child's peak RSS growth (getrusage).
+// texture it is copied to, and PCSS's min/max pyramid). Also reported: the child's peak RSS growth (getrusage).
 //   bench_memory [--res WxH ...] [--frames N]   (default 640x480 and 1920x1080, 2 frames)
 // Not counted: thread stacks (mmap) and allocators that bypass operator new (none in a frame).
 #include <malloc.h>
@@ -22,6 +22,7 @@
 
 #include "app/render_algo.h"
 #include "scene/load.h"
+#include "shaders/depth_range_pyramid.h"
 #include "shadows/frame.h"
 
 namespace {
@@ -103,6 +104,8 @@ Result measure(const scene::Scene& sc, const shadows::PreparedScene& ps, const s
   if (algo == "shadowmap" || algo == "pcf" || algo == "pcss") {
     const long long m = static_cast<long long>(a.shadow_res) * a.shadow_res;
     r.buffers += 2 * 4 * m;  // the D32F render target and the Depth32F texture
+    // PCSS's early outs (on by default): the map's min/max pyramid, a third of its texels.
+    if (algo == "pcss") r.buffers += static_cast<long long>(shaders::DepthRangePyramid::bytes_for(a.shadow_res, a.shadow_res));
   }
   rusage u{};
   getrusage(RUSAGE_SELF, &u);

@@ -1,15 +1,24 @@
 // Percentage-closer soft shadows (report 3.1; Fernando 2005): blocker search, penumbra
 // estimate by eq. 3.1, variable-size PCF. Options: Poisson-disk taps rotated per pixel by a
 // seeded hash, and an adaptive kernel that spends taps only where the penumbra is wide
-// (report 3.1.3). The two early outs are switchable skips (design contract 4).
+// (report 3.1.3).
+//
+// The two early outs are exact skips (design contract 4): they return what the filter would
+// return, bit for bit, and only skip its work. After the blocker search has sized the filter,
+// they bound the texels every filter tap reads and the reference depths it compares with,
+// and return 1 when every tap's four texels are surely lit (early_out_lit, tried when the
+// search found no blocker) or 0 when all are surely blocked (early_out_umbra, tried when
+// every search tap was a blocker). The precision argument is at footprint_decision().
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <glm/vec2.hpp>
 
+#include "shaders/depth_range_pyramid.h"
 #include "shaders/random.h"
 #include "shaders/shadow_map.h"
 
@@ -28,8 +37,12 @@ struct PcssShadow {
   int filter_grid = 8;            // F x F filter taps (8 x 8: report fig. 3.4)
   bool poisson = false;
   bool adaptive = false;
-  bool early_out_no_blocker = true;   // no blocker found: lit (skip the filter)
-  bool early_out_umbra = true;        // every tap blocked: umbra (skip the filter)
+  bool early_out_lit = true;     // no blocker found and the footprint surely lit: 1 (skip the filter)
+  bool early_out_umbra = true;   // every search tap blocked and the footprint surely blocked: 0
+  // Optional min/max pyramid of `map` (built after the map is rendered): answers the early
+  // outs' range query for wide footprints. Without it (or built for another size) only
+  // footprints of at most DepthRangePyramid::kSpan texels per axis are tried.
+  const DepthRangePyramid* pyramid = nullptr;
   std::uint32_t seed = 1;
 
   // Statistics would race between tiles; the bench measures the saving by timing instead.
@@ -117,8 +130,11 @@ struct PcssShadow {
         }
       }
     }
-    if (blockers == 0 && early_out_no_blocker) return 1.0f;
-    if (blockers == taps && early_out_umbra) return 0.0f;
+    // The early outs are tried only where they are likely to fire (a search without
+    // blockers is mostly lit, one of only blockers mostly umbra); where they are tried they
+    // are exact, so this choice changes the time only, never the value.
+    const bool try_lit = early_out_lit && blockers == 0;
+    const bool try_umbra = early_out_umbra && blockers == taps;
 
     // 2. Penumbra width on the receiver (eq. 3.1), then in uv at the receiver's depth.
     float filter_w = 0.0f;
@@ -142,19 +158,99 @@ struct PcssShadow {
         ox[i] = grid_offset(i, F, filter_w);
         tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
       }
+      // Tap (i, j) compares with tap_ref(ox[i], oy[j]); rows use the columns' offsets
+      // (grid_offset(j, F, filter_w) is the same float as ox[j]).
+      auto tap_ref = [&](float ox_i, float oy_j) { return sc.ref + (sc.dref_duv.x * ox_i + sc.dref_duv.y * oy_j); };
+      if (try_lit || try_umbra) {
+        // Every step of a tap's coordinate, grid_offset(i) then uv + offset, is a rounded
+        // monotone function of i (w > 0), so the first and last column (row) hold the
+        // smallest and largest coordinates. The reference is a rounded sum of a monotone
+        // function of column i and one of row j, so it is largest and smallest at corners.
+        const float lo = ox[0], hi = ox[F - 1];
+        const float r00 = tap_ref(lo, lo), r10 = tap_ref(hi, lo), r01 = tap_ref(lo, hi), r11 = tap_ref(hi, hi);
+        const float v = footprint_decision(sc.uv.x + lo, sc.uv.x + hi, sc.uv.y + lo, sc.uv.y + hi,
+                                           std::min(std::min(r00, r10), std::min(r01, r11)),
+                                           std::max(std::max(r00, r10), std::max(r01, r11)),
+                                           r00 != r00 || r10 != r10 || r01 != r01 || r11 != r11, try_lit, try_umbra);
+        if (v >= 0.0f) return v;
+      }
       for (int j = 0; j < F; ++j) {
         const float oy = grid_offset(j, F, filter_w);
         const ShadowAxisTap tv = shadow_axis_tap(sc.uv.y + oy, H);
-        for (int i = 0; i < F; ++i)
-          lit += compare_linear(*map, tu[i], tv, shadow_ref(sc.ref + (sc.dref_duv.x * ox[i] + sc.dref_duv.y * oy)));
+        for (int i = 0; i < F; ++i) lit += compare_linear(*map, tu[i], tv, shadow_ref(tap_ref(ox[i], oy)));
       }
     } else {
+      // (A sum of more than 2^24 ones would not be exact in float: no early outs there.)
+      if ((try_lit || try_umbra) && ftaps <= (1 << 24)) {
+        // Per-tap offsets (rotated Poisson disk, or a grid wider than kMaxGrid) have no
+        // order to exploit: one pass computes each tap's coordinates and reference in the
+        // same float operations as the filter below and keeps their extremes (a NaN, which
+        // min and max would drop, disables the early outs).
+        constexpr float kInf = std::numeric_limits<float>::infinity();
+        float u_lo = kInf, u_hi = -kInf, v_lo = kInf, v_hi = -kInf, r_lo = kInf, r_hi = -kInf;
+        bool nan = false;
+        for (int k = 0; k < ftaps; ++k) {
+          const glm::vec2 off = tap(k, F, filter_w, cs, sn);
+          const glm::vec2 uv = sc.uv + off;
+          const float r = sc.ref + glm::dot(sc.dref_duv, off);
+          nan = nan || uv.x != uv.x || uv.y != uv.y || r != r;
+          u_lo = std::min(u_lo, uv.x), u_hi = std::max(u_hi, uv.x);
+          v_lo = std::min(v_lo, uv.y), v_hi = std::max(v_hi, uv.y);
+          r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r);
+        }
+        const float v = footprint_decision(u_lo, u_hi, v_lo, v_hi, r_lo, r_hi, nan, try_lit, try_umbra);
+        if (v >= 0.0f) return v;
+      }
       for (int k = 0; k < ftaps; ++k) {
         const glm::vec2 off = tap(k, F, filter_w, cs, sn);
         lit += compare_linear(*map, sc.uv + off, sc.ref + glm::dot(sc.dref_duv, off));
       }
     }
     return lit / static_cast<float>(ftaps);
+  }
+
+  // The early outs' decision: 1 when the filter surely returns exactly 1, 0 when it surely
+  // returns exactly 0, -1 when undecided (run the filter). Inputs: the smallest and largest
+  // tap coordinates u (uv.x + offset) and v, and the smallest and largest per-tap reference
+  // before shadow_ref (`nan`: some coordinate or reference was NaN: undecided).
+  //
+  // Why the answers are exact:
+  // - Texels. A tap at coordinate u reads columns i0 and i0 + 1 of shadow_axis_tap(u, W),
+  //   and i0 (a clamp, a product, a subtraction and a floor, each rounded monotonically) is
+  //   nondecreasing in u: every tap reads columns within [i0(u_lo), i0(u_hi) + 1], rows
+  //   likewise. Texels outside the map are lit (border depth 1).
+  // - References. A texel is lit when shadow_ref(r) <= clamp(d, 0, 1); shadow_ref is a clamp
+  //   (nondecreasing; NaN excluded above), so every tap's reference lies in
+  //   [shadow_ref(r_lo), shadow_ref(r_hi)].
+  // - Lit: shadow_ref(r_hi) <= the smallest depth of the in-map texels of the rectangle (or
+  //   none is in the map): each tap's four texels are lit, so compare_linear sums
+  //   (1-a)(1-b) + a(1-b) + (1-a)b + ab with a, b multiples of 1/256 in [0, 255/256]. Each
+  //   product and partial sum is a multiple of 2^-16 in [0, 1], exact in a float's 24 bits,
+  //   so the sum is exactly ((1-a) + a)((1-b) + b) = 1; the ftaps (<= 2^24) ones add up to
+  //   ftaps exactly, and ftaps / ftaps = 1.
+  // - Umbra: the rectangle lies inside the map and shadow_ref(r_lo) > its largest depth:
+  //   no texel is lit, every compare adds nothing, lit = 0 and 0 / ftaps = 0.
+  // A range from the pyramid covers a superset of the rectangle (min <= true min, max >=
+  // true max), which makes both tests only stricter.
+  float footprint_decision(float u_lo, float u_hi, float v_lo, float v_hi, float r_lo, float r_hi, bool nan,
+                           bool try_lit, bool try_umbra) const {
+    constexpr float kUndecided = -1.0f;
+    if (nan || u_lo != u_lo || u_hi != u_hi || v_lo != v_lo || v_hi != v_hi) return kUndecided;
+    const int W = map->width(), H = map->height();
+    const int x0 = shadow_axis_tap(u_lo, W).i0, x1 = shadow_axis_tap(u_hi, W).i0 + 1;
+    const int y0 = shadow_axis_tap(v_lo, H).i0, y1 = shadow_axis_tap(v_hi, H).i0 + 1;
+    const int cx0 = std::max(x0, 0), cx1 = std::min(x1, W - 1), cy0 = std::max(y0, 0), cy1 = std::min(y1, H - 1);
+    if (cx0 > cx1 || cy0 > cy1) return try_lit ? 1.0f : kUndecided;   // every texel read is the border
+    try_umbra = try_umbra && x0 == cx0 && x1 == cx1 && y0 == cy0 && y1 == cy1;
+    if (!try_lit && !try_umbra) return kUndecided;
+    DepthRange range;
+    constexpr int kSpan = DepthRangePyramid::kSpan;
+    if (cx1 - cx0 < kSpan && cy1 - cy0 < kSpan) range = DepthRangePyramid::texel_range(*map, cx0, cy0, cx1, cy1);
+    else if (pyramid && pyramid->built_for(*map)) range = pyramid->range(*map, cx0, cy0, cx1, cy1);
+    else return kUndecided;
+    if (try_lit && shadow_ref(r_hi) <= range.min) return 1.0f;
+    if (try_umbra && shadow_ref(r_lo) > range.max) return 0.0f;
+    return kUndecided;
   }
 };
 

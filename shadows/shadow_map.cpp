@@ -151,6 +151,10 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
     throw std::invalid_argument("a cube shadow map needs a point light");
   if (used_cube_) render_cube_map(p, s, cfg);
   else render_shadow_map(p, s, cfg);
+  // PCSS's early outs answer wide footprints from a min/max pyramid of the map: built once
+  // per frame, part of the shadow-map pass's time, only when they are on.
+  const bool pyramid = !used_cube_ && cfg.filter == ShadowFilter::Pcss && cfg.early_outs;
+  if (pyramid) pyramid_.build(map_);
   t.ms.emplace_back("shadow_map", ms_since(t0));
 
   if (used_cube_) {
@@ -202,7 +206,8 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
       pc.filter_grid = cfg.filter_grid;
       pc.poisson = cfg.poisson;
       pc.adaptive = cfg.adaptive;
-      pc.early_out_no_blocker = pc.early_out_umbra = cfg.early_outs;
+      pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
+      pc.pyramid = pyramid ? &pyramid_ : nullptr;
       pc.seed = cfg.seed;
       draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient});
       break;

@@ -6,6 +6,7 @@
 
 #include "pipeline/draw.h"
 #include "pipeline/texture.h"
+#include "shaders/depth_range_pyramid.h"
 #include "shadows/frame.h"
 #include "shadows/light_space.h"
 
@@ -37,7 +38,7 @@ struct ShadowMapSettings {
   int filter_grid = 8;
   bool poisson = false;
   bool adaptive = false;
-  bool early_outs = true;
+  bool early_outs = true;         // PCSS's exact early outs (lit / umbra footprints), a skip
   std::uint32_t seed = 1;
 };
 
@@ -57,6 +58,8 @@ class ShadowMapTechnique {
   void render_shadow_map(Pipeline& p, const PreparedScene& s, const scene::Light& light, const ShadowMapSettings& cfg);
 
   const Texture2D& shadow_map() const { return map_; }
+  // The min/max pyramid of the last PCSS frame's map with early outs on (else stale or empty).
+  const shaders::DepthRangePyramid& depth_range_pyramid() const { return pyramid_; }
   const LightView& light_view() const { return light_; }
   // Whether the last frame used the cube map, and the cube map itself.
   bool used_cube() const { return used_cube_; }
@@ -72,6 +75,7 @@ class ShadowMapTechnique {
 
   Framebuffer depth_fb_;
   Texture2D map_{TextureFormat::Depth32F, 1, 1};
+  shaders::DepthRangePyramid pyramid_;
   LightView light_;
   TextureCube cube_{TextureFormat::Depth32F, 1};
   bool used_cube_ = false;

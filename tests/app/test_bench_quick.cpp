@@ -182,18 +182,10 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
   const app::SkipsResult r = app::run_skips(o);
   app::write_skips_outputs(o, r);
   ASSERT_EQ(r.rows.size(), app::skip_switches().size());
-  // Known contract-4 violation, found by this block (2026-12-17): PCSS's early outs are not
-  // exact (no blocker among the search taps -> lit, every search tap blocked -> umbra, although
-  // the filter's taps, over a different region, would say otherwise), so they change the image.
-  // Listed here so that the table shows it (**NO**) until they are made exact or reclassified
-  // as a quality knob; every other skip must leave the bytes unchanged.
-  const std::set<std::string> known_violations = {"pcss_early_outs"};
   std::set<std::string> names;
   for (const auto& row : r.rows) {
     EXPECT_TRUE(row.failure.empty()) << row.name << " on " << row.algo << ": " << row.failure;
-    if (!known_violations.count(row.name)) {
-      EXPECT_TRUE(row.image_identical) << row.name << " on " << row.algo << " changes the image";
-    }
+    EXPECT_TRUE(row.image_identical) << row.name << " on " << row.algo << " changes the image";
     EXPECT_GT(row.ms_on, 0.0);
     EXPECT_GT(row.ms_off, 0.0);
     names.insert(row.name);
@@ -211,9 +203,7 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
   for (std::size_t l = 1; l < lines.size(); ++l) {
     const std::vector<std::string> f = split(lines[l], ',');
     ASSERT_EQ(f.size(), header.size()) << lines[l];
-    if (!known_violations.count(f[col["skip"]])) {
-      EXPECT_EQ(f[col["image_identical"]], "true") << lines[l];
-    }
+    EXPECT_EQ(f[col["image_identical"]], "true") << lines[l];
     EXPECT_GT(number(f[col["ms_on"]], "ms_on"), 0.0);
     EXPECT_GT(number(f[col["ratio_off_on"]], "ratio_off_on"), 0.0);
   }

@@ -2,6 +2,7 @@
 // golden images, and the PCSS early outs as exact skips.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -203,31 +204,34 @@ TEST(ShadowMap, NumericsStayInRange) {
   }
 }
 
-TEST(ShadowMap, PcssEarlyOutsAreExactWhereTheyApply) {
-  // The no-blocker early out returns 1; with it off the filter runs with a one-texel kernel.
-  // Where the search found no blocker and the full filter also sees none, both agree.
+TEST(ShadowMap, PcssEarlyOutsAreExact) {
+  // Across the occluder's shadow (umbra, penumbra, lit floor), the early outs return exactly
+  // what the filter returns (pcss.h): the same float with them on and off.
   const PreparedScene ps = occluder_scene(1.0f, 2.0f, 8.0f);
   Pipeline p(PipelineOptions{.threads = 2});
   ShadowMapTechnique t;
   ShadowMapSettings cfg;
   cfg.resolution = 1024;
   t.render_shadow_map(p, ps, cfg);
+  shaders::DepthRangePyramid pyramid;
+  pyramid.build(t.shadow_map());
   auto on = pcss_for(t, 0.5f), off = on;
-  off.early_out_no_blocker = off.early_out_umbra = false;
-  int compared = 0;
+  on.pyramid = &pyramid;
+  off.early_out_lit = off.early_out_umbra = false;
+  int lit = 0, umbra = 0;
   for (int i = 0; i <= 400; ++i) {
     const float x = 4.0f * static_cast<float>(i) / 400.0f;
     auto vis = [&](const shaders::PcssShadow& s) {
       return visibility_at(t, [&](const shaders::ShadowCoord& sc) { return s(sc, {0, 0}); }, {x, 0.0f, 0.1f});
     };
     const float a = vis(on), b = vis(off);
-    if (a == 1.0f || a == 0.0f) {       // an early out (or a filter result of exactly 0 / 1)
-      if (b == 1.0f || b == 0.0f) { EXPECT_EQ(a, b) << x; ++compared; }
-    } else {
-      EXPECT_EQ(a, b) << x;             // no early out taken: the same computation
-    }
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(a), std::bit_cast<std::uint32_t>(b)) << x << ": " << a << " vs " << b;
+    lit += a == 1.0f;
+    umbra += a == 0.0f;
   }
-  EXPECT_GT(compared, 100);
+  // The line crosses both regions where the early outs apply.
+  EXPECT_GT(lit, 50);
+  EXPECT_GT(umbra, 50);
 }
 
 TEST(ShadowMap, CubeMapShadowsEveryDirection) {

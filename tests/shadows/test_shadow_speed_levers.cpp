@@ -21,7 +21,7 @@ using namespace penumbra::shaders;
 namespace {
 
 // The per-tap loops as first written (one tap() and one full bilinear compare per tap), kept
-// here as the reference the separable loops must equal bit for bit.
+// here as the reference the separable loops (and their early outs) must equal bit for bit.
 float reference_pcss(const PcssShadow& p, const ShadowCoord& sc) {
   if (!sc.inside) return 1.0f;
   const float d_r = std::max(sc.light_depth, p.near);
@@ -43,8 +43,8 @@ float reference_pcss(const PcssShadow& p, const ShadowCoord& sc) {
       ++blockers;
     }
   }
-  if (blockers == 0 && p.early_out_no_blocker) return 1.0f;
-  if (blockers == G * G && p.early_out_umbra) return 0.0f;
+  // No early outs here: they are exact skips (pcss.h), so the shader with them on must
+  // still equal this full filter.
   float filter_w = 0.0f;
   if (blockers > 0) {
     const float d_b = std::max(blocker_sum / static_cast<float>(blockers), 1e-6f);
@@ -109,6 +109,8 @@ ShadowCoord random_coord(std::mt19937& rng) {
 
 TEST(ShadowSpeedLevers, SeparablePcssEqualsPerTapReference) {
   const Texture2D map = test_map(97);
+  DepthRangePyramid pyramid;
+  pyramid.build(map);
   std::mt19937 rng(3);
   int filtered = 0;
   for (int blocker : {1, 3, 6}) {
@@ -125,6 +127,7 @@ TEST(ShadowSpeedLevers, SeparablePcssEqualsPerTapReference) {
         p.adaptive = adaptive;
         for (int i = 0; i < 1500; ++i) {
           const ShadowCoord sc = random_coord(rng);
+          p.pyramid = i % 2 ? &pyramid : nullptr;   // early outs for wide footprints, or not
           const float want = reference_pcss(p, sc);
           const float got = p(sc, glm::ivec2(0));
           ASSERT_EQ(std::bit_cast<std::uint32_t>(got), std::bit_cast<std::uint32_t>(want))
