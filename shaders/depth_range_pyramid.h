@@ -69,14 +69,18 @@ class DepthRangePyramid {
         for (int y = 0; y < l.h; ++y) {
           const float* r0 = t + map.index(0, 2 * y);
           const float* r1 = 2 * y + 1 < ph ? t + map.index(0, 2 * y + 1) : r0;
-          for (int x = 0; x < l.w; ++x) {
-            const int x1 = std::min(2 * x + 1, pw - 1);
-            DepthRange r;
-            r.add(clamp01(r0[2 * x]));
-            r.add(clamp01(r0[x1]));
-            r.add(clamp01(r1[2 * x]));
-            r.add(clamp01(r1[x1]));
-            out[static_cast<std::size_t>(y) * static_cast<std::size_t>(l.w) + static_cast<std::size_t>(x)] = r;
+          DepthRange* o = out + static_cast<std::size_t>(y) * static_cast<std::size_t>(l.w);
+          const int pairs = pw / 2;   // full 2-texel columns; an odd width leaves one
+          for (int x = 0; x < pairs; ++x) {
+            const float a = clamp01(r0[2 * x]), b = clamp01(r0[2 * x + 1]);
+            const float c = clamp01(r1[2 * x]), d = clamp01(r1[2 * x + 1]);
+            o[x].min = std::min(std::min(a, b), std::min(c, d));
+            o[x].max = std::max(std::max(a, b), std::max(c, d));
+          }
+          if (pairs < l.w) {
+            const float a = clamp01(r0[pw - 1]), c = clamp01(r1[pw - 1]);
+            o[pairs].min = std::min(a, c);
+            o[pairs].max = std::max(a, c);
           }
         }
       } else {

@@ -152,12 +152,6 @@ struct PcssShadow {
     const int ftaps = poisson ? std::min(F * F, 64) : F * F;
     float lit = 0.0f;
     if (!poisson && F <= kMaxGrid) {
-      float ox[kMaxGrid];
-      ShadowAxisTap tu[kMaxGrid];
-      for (int i = 0; i < F; ++i) {
-        ox[i] = grid_offset(i, F, filter_w);
-        tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
-      }
       // Tap (i, j) compares with tap_ref(ox[i], oy[j]); rows use the columns' offsets
       // (grid_offset(j, F, filter_w) is the same float as ox[j]).
       auto tap_ref = [&](float ox_i, float oy_j) { return sc.ref + (sc.dref_duv.x * ox_i + sc.dref_duv.y * oy_j); };
@@ -166,13 +160,20 @@ struct PcssShadow {
         // monotone function of i (w > 0), so the first and last column (row) hold the
         // smallest and largest coordinates. The reference is a rounded sum of a monotone
         // function of column i and one of row j, so it is largest and smallest at corners.
-        const float lo = ox[0], hi = ox[F - 1];
+        // (lo and hi are the floats ox[0] and ox[F - 1] below.)
+        const float lo = grid_offset(0, F, filter_w), hi = grid_offset(F - 1, F, filter_w);
         const float r00 = tap_ref(lo, lo), r10 = tap_ref(hi, lo), r01 = tap_ref(lo, hi), r11 = tap_ref(hi, hi);
         const float v = footprint_decision(sc.uv.x + lo, sc.uv.x + hi, sc.uv.y + lo, sc.uv.y + hi,
                                            std::min(std::min(r00, r10), std::min(r01, r11)),
                                            std::max(std::max(r00, r10), std::max(r01, r11)),
                                            r00 != r00 || r10 != r10 || r01 != r01 || r11 != r11, try_lit, try_umbra);
         if (v >= 0.0f) return v;
+      }
+      float ox[kMaxGrid];
+      ShadowAxisTap tu[kMaxGrid];
+      for (int i = 0; i < F; ++i) {
+        ox[i] = grid_offset(i, F, filter_w);
+        tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
       }
       for (int j = 0; j < F; ++j) {
         const float oy = grid_offset(j, F, filter_w);
