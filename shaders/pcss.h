@@ -175,6 +175,11 @@ struct PcssShadow {
         ox[i] = grid_offset(i, F, filter_w);
         tu[i] = shadow_axis_tap(sc.uv.x + ox[i], W);
       }
+      if (try_lit && tu[F - 1].i0 - tu[0].i0 <= 2) {
+        ShadowAxisTap tv[kMaxGrid];
+        for (int j = 0; j < F; ++j) tv[j] = shadow_axis_tap(sc.uv.y + ox[j], H);
+        if (tv[F - 1].i0 - tv[0].i0 <= 2 && grid_surely_lit(ox, tu, tv, F, tap_ref)) return 1.0f;
+      }
       for (int j = 0; j < F; ++j) {
         const float oy = grid_offset(j, F, filter_w);
         const ShadowAxisTap tv = shadow_axis_tap(sc.uv.y + oy, H);
@@ -208,6 +213,33 @@ struct PcssShadow {
       }
     }
     return lit / static_cast<float>(ftaps);
+  }
+
+  // The lit early out, finer, for a small grid footprint that footprint_decision() could not
+  // decide (on a receiver sloped in depth, the largest reference of the whole footprint can
+  // exceed the smallest depth of its texels although no tap sees a blocker). Taps whose
+  // columns share i0 form a run [ia, ib] (i0 is nondecreasing in i), rows likewise; taps of
+  // one run pair read the same four texels, and their references peak at a corner of the
+  // pair (the monotone argument of operator(), on a sub-grid). So every tap's four texels are
+  // lit when each run pair's four texels pass shadow_texel_lit (the filter's own predicate)
+  // at that corner maximum, and the filter then returns exactly 1 (footprint_decision()).
+  template <class TapRef>
+  bool grid_surely_lit(const float* ox, const ShadowAxisTap* tu, const ShadowAxisTap* tv, int F, const TapRef& tap_ref) const {
+    for (int ia = 0, ib = 0; ia < F; ia = ib + 1) {
+      for (ib = ia; ib + 1 < F && tu[ib + 1].i0 == tu[ia].i0;) ++ib;
+      for (int ja = 0, jb = 0; ja < F; ja = jb + 1) {
+        for (jb = ja; jb + 1 < F && tv[jb + 1].i0 == tv[ja].i0;) ++jb;
+        const float r00 = tap_ref(ox[ia], ox[ja]), r10 = tap_ref(ox[ib], ox[ja]);
+        const float r01 = tap_ref(ox[ia], ox[jb]), r11 = tap_ref(ox[ib], ox[jb]);
+        if (r00 != r00 || r10 != r10 || r01 != r01 || r11 != r11) return false;
+        const float r = shadow_ref(std::max(std::max(r00, r10), std::max(r01, r11)));
+        const ShadowAxisTap &u = tu[ia], &v = tv[ja];
+        if (!shadow_texel_lit(*map, u.in0 && v.in0, u.i0, v.i0, r) || !shadow_texel_lit(*map, u.in1 && v.in0, u.i0 + 1, v.i0, r) ||
+            !shadow_texel_lit(*map, u.in0 && v.in1, u.i0, v.i0 + 1, r) || !shadow_texel_lit(*map, u.in1 && v.in1, u.i0 + 1, v.i0 + 1, r))
+          return false;
+      }
+    }
+    return true;
   }
 
   // The early outs' decision: 1 when the filter surely returns exactly 1, 0 when it surely
