@@ -8,7 +8,9 @@
 // they bound the texels every filter tap reads and the reference depths it compares with,
 // and return 1 when every tap's four texels are surely lit (early_out_lit, tried when the
 // search found no blocker) or 0 when all are surely blocked (early_out_umbra, tried when
-// every search tap was a blocker). The precision argument is at footprint_decision().
+// every search tap was a blocker). The precision argument is at footprint_decision(); the
+// lit test for small grid footprints is refined per texel run (grid_surely_lit()). Poisson
+// taps (and grids over kMaxGrid) use the coarse test only: extremes over all taps.
 #pragma once
 
 #include <algorithm>
