@@ -43,7 +43,7 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
       {"fast_no_shader", "depth-only shadow-map pass without fragment-stage calls", "pcf", {},
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
-      {"pcss_early_outs", "PCSS: no filtering without blockers / in the umbra", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
+      {"pcss_early_outs", "PCSS: no filter where its footprint is provably all lit / all blocked", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
        "--no-early-out"},
       {"light_facing_rejection", "no shadow lookup for fragments facing away from the light", "pcss", {},
        [](P&, A& a) { a.no_light_facing_rejection = true; }, "--no-light-facing-rejection"},

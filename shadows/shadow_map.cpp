@@ -174,6 +174,10 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
   const CameraMatrices view_cam = camera_matrices(s.camera, o.width, o.height);
   if (used_cube_) render_cube_map(p, s, cfg);
   else render_shadow_map(p, s, s.light, cfg, &view_cam);
+  // PCSS's early outs answer wide footprints from a min/max pyramid of the map: built once
+  // per frame, part of the shadow-map pass's time, only when they are on.
+  const bool pyramid = !used_cube_ && cfg.filter == ShadowFilter::Pcss && cfg.early_outs;
+  if (pyramid) pyramid_.build(map_);
   t.ms.emplace_back("shadow_map", ms_since(t0));
 
   if (used_cube_) {
@@ -227,7 +231,8 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
       pc.filter_grid = cfg.filter_grid;
       pc.poisson = cfg.poisson;
       pc.adaptive = cfg.adaptive;
-      pc.early_out_no_blocker = pc.early_out_umbra = cfg.early_outs;
+      pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
+      pc.pyramid = pyramid ? &pyramid_ : nullptr;
       pc.seed = cfg.seed;
       draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient, lfr});
       break;

@@ -6,6 +6,7 @@
 
 #include "pipeline/draw.h"
 #include "pipeline/texture.h"
+#include "shaders/depth_range_pyramid.h"
 #include "shadows/frame.h"
 #include "shadows/light_space.h"
 
@@ -37,7 +38,7 @@ struct ShadowMapSettings {
   int filter_grid = 8;
   bool poisson = false;
   bool adaptive = false;
-  bool early_outs = true;
+  bool early_outs = true;         // PCSS's exact early outs (lit / umbra footprints), a skip
   // Light-facing rejection: no shadow lookup for fragments facing away from the light (their
   // colour is the ambient term whatever the lookup says, their visibility 0: shaders::shadowed_lambert).
   bool light_facing_rejection = true;
@@ -70,6 +71,8 @@ class ShadowMapTechnique {
   void set_clear_touched_only(bool on) { clear_touched_only_ = on; }
 
   const Texture2D& shadow_map() const { return map_; }
+  // The min/max pyramid of the last PCSS frame's map with early outs on (else stale or empty).
+  const shaders::DepthRangePyramid& depth_range_pyramid() const { return pyramid_; }
   const LightView& light_view() const { return light_; }
   // Whether the last frame used the cube map, and the cube map itself.
   bool used_cube() const { return used_cube_; }
@@ -88,6 +91,7 @@ class ShadowMapTechnique {
   Framebuffer depth_fb_;
   bool clear_touched_only_ = true;   // for depth_fb_ (FrameOptions::clear_touched_only)
   Texture2D map_{TextureFormat::Depth32F, 1, 1};
+  shaders::DepthRangePyramid pyramid_;
   LightView light_;
   TextureCube cube_{TextureFormat::Depth32F, 1};
   bool used_cube_ = false;
