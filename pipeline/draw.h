@@ -1225,7 +1225,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     if (!options_.skip_empty_tiles || !bins_[i].empty()) work.push_back(i);
   stats.tiles_touched = work.size();
   stats.tiles_skipped = ntiles - work.size();
-  if (fb.clear_touched_only()) {   // Framebuffer::set_clear_touched_only: the tiles this draw may write
+  {   // Framebuffer::set_clear_touched_only: the tiles this draw may write (always tracked)
     static_assert(kTileSize == Framebuffer::kTouchTile);
     unsigned bits = (depth_writes ? Framebuffer::kTouchDepth : 0u) | (stencil_writes ? Framebuffer::kTouchStencil : 0u);
     for (int t = 0; t < std::min(Stage::kOutputs, kMaxColorTargets); ++t)

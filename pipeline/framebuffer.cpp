@@ -83,6 +83,9 @@ Framebuffer::Framebuffer(const FramebufferDesc& desc) : width_(desc.width), heig
   const std::size_t n = static_cast<std::size_t>(width_) * height_;
   if (desc.depth) depth_.assign(n, 1.0f);
   if (desc.stencil) stencil_.assign(n, 0);
+  touch_tiles_x_ = (width_ + kTouchTile - 1) / kTouchTile;
+  touch_tiles_y_ = (height_ + kTouchTile - 1) / kTouchTile;
+  for (Touched& t : touched_) t.tiles.assign(static_cast<std::size_t>(touch_tiles_x_) * touch_tiles_y_, 0);
 }
 
 void Framebuffer::throw_no_color(int i) {
@@ -95,15 +98,9 @@ Rect Framebuffer::clear_rect(const DrawState* state) const {
 }
 
 void Framebuffer::set_clear_touched_only(bool on) {
-  // Switching to the state it is in keeps what is known (techniques call this every frame).
-  if (on == track_touched_) return;
+  // The tiles are tracked whatever the switch says, so switching it on and off between frames
+  // (the bench alternates) keeps what is known.
   track_touched_ = on;
-  touch_tiles_x_ = (width_ + kTouchTile - 1) / kTouchTile;
-  touch_tiles_y_ = (height_ + kTouchTile - 1) / kTouchTile;
-  for (Touched& t : touched_) {
-    t.known = false;
-    t.tiles.assign(on ? static_cast<std::size_t>(touch_tiles_x_) * touch_tiles_y_ : 0, 0);
-  }
 }
 
 void Framebuffer::mark_all_touched() {
@@ -111,14 +108,13 @@ void Framebuffer::mark_all_touched() {
 }
 
 bool Framebuffer::touched_only(int a, const std::array<std::uint32_t, 4>& value, std::vector<Rect>& out) {
-  if (!track_touched_) return false;
   Touched& t = touched_[a];
-  if (!t.known || t.value != value) {
+  if (!track_touched_ || !t.known || t.value != value) {
     // A whole clear follows: from now on every tile holds `value` until marked.
     t.known = true;
     t.value = value;
     std::fill(t.tiles.begin(), t.tiles.end(), std::uint8_t{0});
-    tiles_cleared_ += t.tiles.size();
+    if (track_touched_) tiles_cleared_ += t.tiles.size();
     return false;
   }
   out.clear();
@@ -134,7 +130,7 @@ bool Framebuffer::touched_only(int a, const std::array<std::uint32_t, 4>& value,
 }
 
 void Framebuffer::mark_rect(int a, const Rect& r) {
-  if (!track_touched_ || r.empty()) return;
+  if (r.empty()) return;
   for (int ty = r.y / kTouchTile; ty <= (r.y + r.height - 1) / kTouchTile; ++ty)
     for (int tx = r.x / kTouchTile; tx <= (r.x + r.width - 1) / kTouchTile; ++tx)
       touched_[a].tiles[static_cast<std::size_t>(ty) * touch_tiles_x_ + tx] = 1;
@@ -156,7 +152,7 @@ void Framebuffer::clear_color(int target, glm::vec4 c, const DrawState* state) {
   const ColorMask mask = state ? state->color_mask[target] : ColorMask{};
   const Rect r = clear_rect(state);
   const bool full = mask.bits == 0xF && whole(r, width_, height_);
-  if (full && track_touched_) {
+  if (full) {
     std::vector<Rect> tiles;
     if (touched_only(target, clear_bits(&c, sizeof(c)), tiles)) {
       for (const Rect& tr : tiles) t.clear(c, tr, mask);
@@ -178,7 +174,7 @@ void Framebuffer::clear_depth(float d, const DrawState* state) {
     for (int y = q.y; y < q.y + q.height; ++y)
       std::fill_n(depth_.begin() + static_cast<std::ptrdiff_t>(index(q.x, y)), q.width, v);
   };
-  if (full && track_touched_) {
+  if (full) {
     std::vector<Rect> tiles;
     if (touched_only(kMaxColorTargets, clear_bits(&v, sizeof(v)), tiles)) {
       for (const Rect& tr : tiles) fill(tr);
@@ -201,7 +197,7 @@ void Framebuffer::clear_stencil(std::uint8_t s, const DrawState* state) {
         v = static_cast<std::uint8_t>((v & ~mask) | (s & mask));
       }
   };
-  if (full && track_touched_) {
+  if (full) {
     std::vector<Rect> tiles;
     if (touched_only(kMaxColorTargets + 1, clear_bits(&s, sizeof(s)), tiles)) {
       for (const Rect& tr : tiles) fill(tr);

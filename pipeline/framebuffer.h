@@ -90,13 +90,14 @@ class Framebuffer {
   void clear_stencil(std::uint8_t s, const DrawState* state = nullptr);
 
   // Clearing only what was touched (issue 8; off by default, a switch of design contract 4).
-  // When on, the framebuffer keeps per attachment which 64x64 tiles may differ from the value
-  // of its last full clear (whole buffer, all channels); a full clear to that same value then
-  // rewrites only those tiles, with the same bytes as a whole clear. Pipeline::draw marks the
-  // tiles it rasterizes for every attachment the draw can write; partial clears mark their
-  // rectangle. Code that writes the buffers directly (depth(x, y) = ..., depth_data(),
-  // color(i).store(...)) must call mark_all_touched() afterwards, or leave the switch off.
-  void set_clear_touched_only(bool on);   // no-op when already in that state
+  // The framebuffer always keeps, per attachment, which 64x64 tiles may differ from the value
+  // of its last full clear (whole buffer, all channels); with the switch on, a full clear to
+  // that same value rewrites only those tiles, with the same bytes as a whole clear. Pipeline::
+  // draw marks the tiles it rasterizes for every attachment the draw can write; partial clears
+  // mark their rectangle. Code that writes the buffers directly (depth(x, y) = ...,
+  // depth_data(), color(i).store(...)) must mark what it wrote (mark_touched) or call
+  // mark_all_touched() afterwards.
+  void set_clear_touched_only(bool on);
   bool clear_touched_only() const { return track_touched_; }
   void mark_all_touched();
   // Attachment bits for mark_touched: colour target i is bit i.
@@ -104,12 +105,11 @@ class Framebuffer {
   static constexpr int kTouchTile = 64;
   // Tile (tx, ty) of kTouchTile pixels may have been written in the attachments of `bits`.
   void mark_touched(unsigned bits, int tx, int ty) {
-    if (!track_touched_) return;
     const std::size_t i = static_cast<std::size_t>(ty) * touch_tiles_x_ + static_cast<std::size_t>(tx);
     for (int a = 0; a < kAttachments; ++a)
       if (bits >> a & 1u) touched_[a].tiles[i] = 1;
   }
-  // Tiles rewritten by full clears of this framebuffer so far (for the tests and the bench).
+  // Tiles rewritten by full clears while the switch was on (for the tests and the bench).
   std::uint64_t tiles_cleared() const { return tiles_cleared_; }
 
   std::size_t index(int x, int y) const { return static_cast<std::size_t>(y) * width_ + x; }

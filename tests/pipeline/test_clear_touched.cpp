@@ -150,3 +150,32 @@ TEST(ClearTouchedOnly, ClearsOnlyTheTilesADrawTouched) {
   fb.clear_color(0, glm::vec4(0.0f));
   EXPECT_EQ(fb.tiles_cleared(), c);
 }
+
+// The tiles are tracked with the switch off too, so a frame buffer switched off and on between
+// frames (the bench alternates) still clears only what was touched, and never too little.
+TEST(ClearTouchedOnly, SwitchingOffAndOnKeepsWhatIsKnown) {
+  Framebuffer fb = make(256, 128);   // 4 x 2 tiles
+  DrawState st;
+  st.depth.test = true;
+  st.color_mask = {ColorMask::none(), ColorMask::none(), ColorMask::none(), ColorMask::none()};
+  const std::vector<Vtx> v = {{{-0.9f, -0.8f, 0.0f, 1.0f}}, {{-0.7f, -0.8f, 0.0f, 1.0f}}, {{-0.8f, -0.4f, 0.0f, 1.0f}}};
+  MeshView<Vtx> m;
+  m.vertices = v;
+  Pipeline p(PipelineOptions{.threads = 1});
+  fb.clear_depth(1.0f);                // off: a whole clear, not counted
+  p.draw(fb, st, m, VS{}, MrtFS{});    // off: tile (0, 0) is still marked
+  fb.set_clear_touched_only(true);
+  fb.clear_depth(1.0f);
+  EXPECT_EQ(fb.tiles_cleared(), 1u);   // only tile (0, 0)
+  for (float d : fb.depth_data()) ASSERT_EQ(d, 1.0f);
+  fb.set_clear_touched_only(false);
+  p.draw(fb, st, m, VS{}, MrtFS{});
+  fb.clear_depth(1.0f);                // off: whole, and every tile known clean afterwards
+  fb.set_clear_touched_only(true);
+  fb.clear_depth(1.0f);
+  EXPECT_EQ(fb.tiles_cleared(), 1u);   // nothing touched since the whole clear
+  p.draw(fb, st, m, VS{}, MrtFS{});
+  fb.clear_depth(1.0f);
+  EXPECT_EQ(fb.tiles_cleared(), 2u);
+  for (float d : fb.depth_data()) ASSERT_EQ(d, 1.0f);
+}
