@@ -72,6 +72,10 @@ const std::vector<SkipSwitch>& skip_switches() {
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf",
        {"--shadow-projection", "frustum"}, [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling",
        "bunny-offscreen"},
+      // The map's casters are culled there, so whole tiles of the 2048^2 map stay untouched.
+      {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "pcf",
+       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.no_touched_clears = true; }, "--no-touched-clears",
+       "bunny-offscreen"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
        [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling", "bunny-offscreen"},
   };
