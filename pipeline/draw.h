@@ -8,10 +8,12 @@
 // (nullopt = discard). A fragment shader that writes gl_FragDepth returns FragmentOutput and
 // declares `static constexpr bool writes_depth = true;`.
 //
-// Determinism (design contract 1): the front end may run in parallel chunks but its output
-// is concatenated in submission order; the screen is split into 64x64 tiles, each tile is
-// rasterized by one thread, walking its bin in submission order. Every pixel therefore sees
-// its primitives in submission order for any thread count.
+// Determinism (design contract 1): the front end runs in parallel chunks of consecutive
+// primitives, and each chunk bins its own output into per-tile lists; a tile walks chunk 0's
+// list, then chunk 1's, ..., so its primitives come in submission order (chunk-major, then
+// index) for any chunking. The screen is split into 64x64 tiles, each tile is rasterized by
+// one thread; tiles are disjoint, so the order in which threads take them changes nothing.
+// Every pixel therefore sees its primitives in submission order for any thread count.
 #pragma once
 
 #include <algorithm>
@@ -35,6 +37,7 @@
 
 #include "pipeline/assembly.h"
 #include "pipeline/clip.h"
+#include "pipeline/draw_profile.h"
 #include "pipeline/error.h"
 #include "pipeline/fragment_ops.h"
 #include "pipeline/framebuffer.h"
@@ -148,6 +151,9 @@ struct PipelineOptions {
   // hierarchical_reject and early tests; triangles only. A tile whose first 32 queries in a
   // draw skip under 1 in 8 stops querying for that draw (the cost side; see bench/RESULTS.md).
   bool hierarchical_depth = true;
+  // Scheduling only, not a skip (the image cannot depend on it: tiles are disjoint): hand out
+  // the tiles of a draw heaviest first (estimated from their bins) instead of in row order.
+  bool largest_tiles_first = true;
 };
 
 namespace detail {
@@ -240,10 +246,37 @@ struct FrontEndOutput {
   DrawStats stats;
 };
 
-// A bin entry: primitive `index` of front-end chunk `chunk`. Bins list entries in
-// submission order (chunk-major, then index).
-struct BinEntry {
-  std::uint32_t chunk, index;
+// The tile bins of one front-end chunk, built by the thread that set the chunk up (so
+// binning runs in parallel, with no merge): a counting sort of (tile, primitive) pairs by
+// tile, stable, so each tile's primitive indices stay ascending = in submission order.
+struct ChunkBins {
+  std::vector<std::uint32_t> offsets;   // ntiles + 1: tile t is entries[offsets[t], offsets[t + 1])
+  std::vector<std::uint32_t> entries;   // primitive indices into the chunk's output
+  std::vector<std::uint64_t> cost;      // per tile: an estimate of its raster work (scheduling only)
+  std::vector<std::uint64_t> pairs;     // scratch: tile << 32 | index, in emission order
+
+  void begin(std::size_t ntiles) {
+    offsets.assign(ntiles + 1, 0);
+    cost.assign(ntiles, 0);
+    pairs.clear();
+  }
+  // Primitive `index` reaches tile t over a rectangle of `pixels` pixels.
+  void add(std::uint32_t t, std::uint32_t index, std::uint64_t pixels) {
+    pairs.push_back(std::uint64_t{t} << 32 | index);
+    ++offsets[t + 1];
+    // Each entry costs a setup and a block walk besides its pixels; 64 is about one 8x8 block.
+    cost[t] += 64 + pixels;
+  }
+  void finish() {
+    const std::size_t ntiles = cost.size();
+    for (std::size_t t = 0; t < ntiles; ++t) offsets[t + 1] += offsets[t];
+    entries.resize(pairs.size());
+    for (const std::uint64_t p : pairs) entries[offsets[p >> 32]++] = static_cast<std::uint32_t>(p);
+    // offsets[t] now holds the end of tile t = the start of tile t + 1: shift back.
+    for (std::size_t t = ntiles; t > 0; --t) offsets[t] = offsets[t - 1];
+    offsets[0] = 0;
+  }
+  std::uint32_t size(std::size_t t) const { return offsets[t + 1] - offsets[t]; }
 };
 
 }  // namespace detail
@@ -290,9 +323,11 @@ class Pipeline {
   PipelineOptions options_;
   std::unique_ptr<ThreadPool> pool_;
   DrawRecord* record_ = nullptr;
-  // Reused across draws (see scratch.h): bins, vertex-stage slots, shaded vertices and three
-  // stores (triangles, lines, points) per front-end chunk.
-  std::vector<std::vector<detail::BinEntry>> bins_;
+  // Reused across draws (see scratch.h): per-chunk tile bins, the tile work list, vertex-stage
+  // slots, shaded vertices and three stores (triangles, lines, points) per front-end chunk.
+  std::vector<detail::ChunkBins> chunk_bins_;
+  std::vector<std::uint32_t> work_;
+  std::vector<std::uint64_t> tile_cost_;
   std::vector<std::uint32_t> slot_, ids_;
   ScratchStore shaded_store_;
   std::vector<ScratchStore> chunk_stores_;
@@ -1038,6 +1073,15 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   DrawStats stats;
   DrawRecord* rec = record_;
   if (rec) rec->clear();
+  namespace prof = draw_profile;
+  struct ProfTotal {
+    std::uint64_t t0 = prof::now_ns();
+    ~ProfTotal() {
+      if constexpr (prof::kEnabled) { prof::lap(prof::kTotal, t0); prof::totals().draws.fetch_add(1); }
+    }
+  } prof_total;
+  if constexpr (prof::kEnabled) prof::totals().threads.store(pool_->size());
+  std::uint64_t prof_t = prof_total.t0;
 
   // --- Validation: every error names what and where (design contract 5).
   if (fb.width() == 0) throw PipelineError("draw: framebuffer has no storage");
@@ -1074,6 +1118,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     prims = assemble(mesh.topology, mesh.indices, AssemblyOptions{mesh.restart_index});
   }
   stats.primitives_assembled = prims.size();
+  prof_t = prof::lap(prof::kAssembly, prof_t);
 
   // --- Vertex stage: once per distinct vertex id, ascending, in parallel chunks.
   constexpr std::uint32_t kNone = 0xFFFFFFFFu;
@@ -1087,10 +1132,12 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     if (slot[i] != kNone) { slot[i] = static_cast<std::uint32_t>(ids.size()); ids.push_back(i); }
   ScratchVector<VOut> shaded(shaded_store_);
   shaded.resize_uninitialized(ids.size());
+  prof_t = prof::lap(prof::kSlots, prof_t);
   {
     constexpr std::size_t kChunk = 1024;
     const std::size_t nvchunks = (ids.size() + kChunk - 1) / kChunk;
     pool_->parallel_for(nvchunks, [&](std::size_t c, int) {
+      struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kVertex, t); } } busy{prof::now_ns()};
       const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
       for (std::size_t j = c * kChunk; j < end; ++j) {
         const VOut o = vs(mesh.vertices[ids[j]]);
@@ -1099,13 +1146,40 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     });
   }
   stats.vertices_shaded = ids.size();
+  prof_t = prof::lap(prof::kVertex, prof_t);
   if (rec)
     for (std::size_t j = 0; j < ids.size(); ++j) rec->post_vertex.push_back(record_vertex(shaded[j], ids[j]));
 
-  // --- Geometry stage, clipping and setup, in chunks whose outputs keep submission order.
-  const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : 512;
+  // What the draw can write (decided by state alone, so before the front end, which bins
+  // only when fragments will run).
+  using Stage = detail::FragmentStage<Prim, FS>;
+  bool color_writes = false;
+  for (int t = 0; t < std::min(Stage::kOutputs, kMaxColorTargets); ++t)
+    color_writes = color_writes || (fb.has_color(t) && st.color_mask[t].any());
+  const bool depth_writes = st.depth.test && st.depth.write && fb.has_depth();
+  const bool stencil_writes = fb.has_stencil() && detail::stencil_can_write(st.stencil);
+  const bool watching = rec && rec->pixel.has_value();
+  const bool null_draw = options_.skip_null_draws && !color_writes && !depth_writes && !stencil_writes && !watching;
+  const bool rasterize = !null_draw && !ctx.rect.empty();
+  PrimitiveKind kind;
+  if constexpr (kHasGS) kind = kind_of(GS::output);
+  else kind = kind_of(mesh.topology);
+
+  // Absolute 64x64 tiles covering the raster rect.
+  const int tx0 = rasterize ? ctx.rect.x / kTileSize : 0, ty0 = rasterize ? ctx.rect.y / kTileSize : 0;
+  const int tx1 = rasterize ? (ctx.rect.x + ctx.rect.width - 1) / kTileSize : -1;
+  const int ty1 = rasterize ? (ctx.rect.y + ctx.rect.height - 1) / kTileSize : -1;
+  const int tw = tx1 - tx0 + 1, th = ty1 - ty0 + 1;
+  const std::size_t ntiles = rasterize ? static_cast<std::size_t>(tw) * th : 0;
+
+  // --- Geometry stage, clipping, setup and binning, in chunks of consecutive primitives.
+  // The image does not depend on the chunking (see the top of this file); chunks are small
+  // enough for the threads to share them, and at most 64 per draw so that walking every
+  // chunk's list per tile stays cheap.
+  const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : std::max<std::size_t>(512, (prims.size() + 63) / 64);
   const std::size_t nchunks = (prims.size() + kPrimChunk - 1) / kPrimChunk;
   if (chunk_stores_.size() < 3 * nchunks) chunk_stores_.resize(3 * nchunks);
+  if (chunk_bins_.size() < nchunks) chunk_bins_.resize(nchunks);
   std::vector<detail::FrontEndOutput<Prim>> chunks(nchunks);
   for (std::size_t c = 0; c < nchunks; ++c) {
     chunks[c].triangles = ScratchVector<detail::RasterTriangle<Prim>>(chunk_stores_[3 * c]);
@@ -1113,6 +1187,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     chunks[c].points = ScratchVector<detail::RasterPoint<Prim>>(chunk_stores_[3 * c + 2]);
   }
   pool_->parallel_for(nchunks, [&](std::size_t c, int) {
+    struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kFrontEnd, t); } } busy{prof::now_ns()};
     auto& out = chunks[c];
     const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
     [[maybe_unused]] std::optional<Emitter<Prim>> emitter;
@@ -1165,45 +1240,24 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
         }
       }
     }
-  });
-  for (const auto& c : chunks) stats += c.stats;
-
-  // --- Nothing to write: skip all fragment work (GL-invisible).
-  using Stage = detail::FragmentStage<Prim, FS>;
-  bool color_writes = false;
-  for (int t = 0; t < std::min(Stage::kOutputs, kMaxColorTargets); ++t)
-    color_writes = color_writes || (fb.has_color(t) && st.color_mask[t].any());
-  const bool depth_writes = st.depth.test && st.depth.write && fb.has_depth();
-  const bool stencil_writes = fb.has_stencil() && detail::stencil_can_write(st.stencil);
-  const bool watching = rec && rec->pixel.has_value();
-  if (options_.skip_null_draws && !color_writes && !depth_writes && !stencil_writes && !watching) {
-    stats.fragment_work_skipped = true;
-    return stats;
-  }
-  if (ctx.rect.empty()) return stats;
-
-  // --- Binning into absolute 64x64 tiles covering the raster rect.
-  const int tx0 = ctx.rect.x / kTileSize, ty0 = ctx.rect.y / kTileSize;
-  const int tx1 = (ctx.rect.x + ctx.rect.width - 1) / kTileSize, ty1 = (ctx.rect.y + ctx.rect.height - 1) / kTileSize;
-  const int tw = tx1 - tx0 + 1, th = ty1 - ty0 + 1;
-  const std::size_t ntiles = static_cast<std::size_t>(tw) * th;
-  if (bins_.size() < ntiles) bins_.resize(ntiles);
-  for (std::size_t i = 0; i < ntiles; ++i) bins_[i].clear();
-  auto bin = [&](std::uint32_t chunk, std::uint32_t id, int x0, int y0, int x1, int y1) {
-    for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
-      for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx)
-        bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back({chunk, id});
-  };
-  PrimitiveKind kind;
-  if constexpr (kHasGS) kind = kind_of(GS::output);
-  else kind = kind_of(mesh.topology);
-  for (std::uint32_t c = 0; c < nchunks; ++c) {
-    const auto& ch = chunks[c];
+    if (!rasterize) return;
+    // --- Binning of this chunk's primitives.
+    detail::ChunkBins& b = chunk_bins_[c];
+    b.begin(ntiles);
+    auto tile_index = [&](int tx, int ty) { return static_cast<std::uint32_t>((ty - ty0) * tw + (tx - tx0)); };
+    auto bin = [&](std::uint32_t id, int x0, int y0, int x1, int y1) {
+      for (int ty = y0 / kTileSize; ty <= y1 / kTileSize; ++ty)
+        for (int tx = x0 / kTileSize; tx <= x1 / kTileSize; ++tx) {
+          const int w = std::min(x1, tx * kTileSize + kTileSize - 1) - std::max(x0, tx * kTileSize) + 1;
+          const int h = std::min(y1, ty * kTileSize + kTileSize - 1) - std::max(y0, ty * kTileSize) + 1;
+          b.add(tile_index(tx, ty), id, static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h));
+        }
+    };
     if (kind == PrimitiveKind::Triangle)
-      for (std::uint32_t i = 0; i < ch.triangles.size(); ++i) {
-        const auto& s = ch.triangles[i].s;
+      for (std::uint32_t i = 0; i < out.triangles.size(); ++i) {
+        const auto& s = out.triangles[i].s;
         if (!options_.hierarchical_reject || (s.x1 / kTileSize == s.x0 / kTileSize && s.y1 / kTileSize == s.y0 / kTileSize)) {
-          bin(c, i, s.x0, s.y0, s.x1, s.y1);
+          bin(i, s.x0, s.y0, s.x1, s.y1);
           continue;
         }
         for (int ty = s.y0 / kTileSize; ty <= s.y1 / kTileSize; ++ty)
@@ -1211,18 +1265,41 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
             const int x0 = std::max(s.x0, tx * kTileSize), y0 = std::max(s.y0, ty * kTileSize);
             const int x1 = std::min(s.x1, tx * kTileSize + kTileSize - 1), y1 = std::min(s.y1, ty * kTileSize + kTileSize - 1);
             if (detail::rect_outside_triangle(s, x0, y0, x1, y1)) continue;
-            bins_[static_cast<std::size_t>(ty - ty0) * tw + (tx - tx0)].push_back({c, i});
+            b.add(tile_index(tx, ty), i, static_cast<std::uint64_t>(x1 - x0 + 1) * static_cast<std::uint64_t>(y1 - y0 + 1));
           }
       }
     else if (kind == PrimitiveKind::Line)
-      for (std::uint32_t i = 0; i < ch.lines.size(); ++i) { const auto& s = ch.lines[i].s; bin(c, i, s.x0, s.y0, s.x1, s.y1); }
+      for (std::uint32_t i = 0; i < out.lines.size(); ++i) { const auto& s = out.lines[i].s; bin(i, s.x0, s.y0, s.x1, s.y1); }
     else
-      for (std::uint32_t i = 0; i < ch.points.size(); ++i) { const auto& p = ch.points[i]; bin(c, i, p.x0, p.y0, p.x1, p.y1); }
-  }
+      for (std::uint32_t i = 0; i < out.points.size(); ++i) { const auto& p = out.points[i]; bin(i, p.x0, p.y0, p.x1, p.y1); }
+    b.finish();
+  });
+  for (const auto& c : chunks) stats += c.stats;
+  prof_t = prof::lap(prof::kFrontEnd, prof_t);
 
-  std::vector<std::uint32_t> work;
+  // --- Nothing to write: skip all fragment work (GL-invisible).
+  if (null_draw) {
+    stats.fragment_work_skipped = true;
+    return stats;
+  }
+  if (!rasterize) return stats;
+  prof_t = prof::lap(prof::kBinning, prof_t);
+  // --- The tile work list, heaviest first: threads take tiles dynamically, so the draw
+  // ends when the last tile does; starting the big ones first leaves small ones to fill the
+  // gaps (longest-processing-time order). Ties keep ascending tile order.
+  std::vector<std::uint32_t>& work = work_;
+  work.clear();
+  tile_cost_.assign(ntiles, 0);
+  for (std::size_t c = 0; c < nchunks; ++c) {
+    const detail::ChunkBins& b = chunk_bins_[c];
+    for (std::size_t t = 0; t < ntiles; ++t) tile_cost_[t] += b.cost[t];
+  }
   for (std::uint32_t i = 0; i < ntiles; ++i)
-    if (!options_.skip_empty_tiles || !bins_[i].empty()) work.push_back(i);
+    if (!options_.skip_empty_tiles || tile_cost_[i] != 0) work.push_back(i);
+  if (options_.largest_tiles_first && pool_->size() > 1)
+    std::sort(work.begin(), work.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return tile_cost_[a] != tile_cost_[b] ? tile_cost_[a] > tile_cost_[b] : a < b;
+    });
   stats.tiles_touched = work.size();
   stats.tiles_skipped = ntiles - work.size();
   if (fb.clear_touched_only()) {   // Framebuffer::set_clear_touched_only: the tiles this draw may write
@@ -1244,7 +1321,9 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     hiz.policy = make_hiz_policy(st, fb, color_writes, Stage::kOutputs > 0);
     if (hiz.policy.any()) { hiz_.begin_draw(fb); hiz.cache = &hiz_; }
   }
+  prof_t = prof::lap(prof::kWorkList, prof_t);
   pool_->parallel_for(work.size(), [&](std::size_t wi, int worker) {
+    struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kRaster, t); } } busy{prof::now_ns()};
     const std::uint32_t ti = work[wi];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
     const Rect tile = intersect(Rect{tx * kTileSize, ty * kTileSize, kTileSize, kTileSize}, ctx.rect);
@@ -1258,14 +1337,19 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.stats = &wstats[static_cast<std::size_t>(worker)];
     stage.hiz = hiz.cache ? &hiz : nullptr;
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }
-    for (const detail::BinEntry& e : bins_[ti]) {
-      const auto& ch = chunks[e.chunk];
-      if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[e.index], tile, stage, options_.hierarchical_reject,
-                                                                          options_.trivial_accept);
-      else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(ch.lines[e.index], tile, stage);
-      else detail::raster_point_in_tile(ch.points[e.index], tile, st.raster.point_size, stage);
+    for (std::size_t c = 0; c < nchunks; ++c) {   // chunk-major, then index: submission order
+      const auto& ch = chunks[c];
+      const detail::ChunkBins& b = chunk_bins_[c];
+      for (std::uint32_t k = b.offsets[ti]; k < b.offsets[ti + 1]; ++k) {
+        const std::uint32_t i = b.entries[k];
+        if (kind == PrimitiveKind::Triangle) detail::raster_triangle_in_tile(ch.triangles[i], tile, stage, options_.hierarchical_reject,
+                                                                            options_.trivial_accept);
+        else if (kind == PrimitiveKind::Line) detail::raster_line_in_tile(ch.lines[i], tile, stage);
+        else detail::raster_point_in_tile(ch.points[i], tile, st.raster.point_size, stage);
+      }
     }
   });
+  prof_t = prof::lap(prof::kRaster, prof_t);
   for (const auto& w : wstats) stats += w;
   if (watching)
     for (auto& w : watched) rec->fragments.insert(rec->fragments.end(), w.begin(), w.end());
