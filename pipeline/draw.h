@@ -154,6 +154,9 @@ struct PipelineOptions {
   // Scheduling only, not a skip (the image cannot depend on it: tiles are disjoint): hand out
   // the tiles of a draw heaviest first (estimated from their bins) instead of in row order.
   bool largest_tiles_first = true;
+  // Scheduling only, not a skip: with 2 or more threads, rasterize each 64x64 tile as four
+  // 32x32 tasks (finer load balance; pixels are rasterized identically).
+  bool split_tiles = true;
 };
 
 namespace detail {
@@ -1136,14 +1139,16 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   {
     constexpr std::size_t kChunk = 1024;
     const std::size_t nvchunks = (ids.size() + kChunk - 1) / kChunk;
+    prof::Tasks vtasks(nvchunks);
     pool_->parallel_for(nvchunks, [&](std::size_t c, int) {
-      struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kVertex, t); } } busy{prof::now_ns()};
+      struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kVertex, t); k.record(i, t); } } busy{vtasks, c, prof::now_ns()};
       const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
       for (std::size_t j = c * kChunk; j < end; ++j) {
         const VOut o = vs(mesh.vertices[ids[j]]);
         std::memcpy(static_cast<void*>(&shaded[j]), &o, sizeof(VOut));
       }
     });
+    vtasks.finish(prof::kVertex);
   }
   stats.vertices_shaded = ids.size();
   prof_t = prof::lap(prof::kVertex, prof_t);
@@ -1186,8 +1191,9 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     chunks[c].lines = ScratchVector<detail::RasterLine<Prim>>(chunk_stores_[3 * c + 1]);
     chunks[c].points = ScratchVector<detail::RasterPoint<Prim>>(chunk_stores_[3 * c + 2]);
   }
+  prof::Tasks ftasks(nchunks);
   pool_->parallel_for(nchunks, [&](std::size_t c, int) {
-    struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kFrontEnd, t); } } busy{prof::now_ns()};
+    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kFrontEnd, t); k.record(i, t); } } busy{ftasks, c, prof::now_ns()};
     auto& out = chunks[c];
     const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
     [[maybe_unused]] std::optional<Emitter<Prim>> emitter;
@@ -1274,6 +1280,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
       for (std::uint32_t i = 0; i < out.points.size(); ++i) { const auto& p = out.points[i]; bin(i, p.x0, p.y0, p.x1, p.y1); }
     b.finish();
   });
+  ftasks.finish(prof::kFrontEnd);
   for (const auto& c : chunks) stats += c.stats;
   prof_t = prof::lap(prof::kFrontEnd, prof_t);
 
@@ -1296,7 +1303,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   }
   for (std::uint32_t i = 0; i < ntiles; ++i)
     if (!options_.skip_empty_tiles || tile_cost_[i] != 0) work.push_back(i);
-  if (options_.largest_tiles_first && pool_->size() > 1)
+  if (options_.largest_tiles_first && (pool_->size() > 1 || prof::kEnabled))
     std::sort(work.begin(), work.end(), [&](std::uint32_t a, std::uint32_t b) {
       return tile_cost_[a] != tile_cost_[b] ? tile_cost_[a] > tile_cost_[b] : a < b;
     });
@@ -1310,7 +1317,18 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     for (const std::uint32_t ti : work) fb.mark_touched(bits, tx0 + static_cast<int>(ti % tw), ty0 + static_cast<int>(ti / tw));
   }
 
-  // --- Rasterization and fragment work, one tile per task.
+  // --- Rasterization and fragment work, one tile (or one sub-tile) per task.
+  // With several threads each 64x64 tile is split into kSplit x kSplit sub-tiles of 32x32: a
+  // draw ends when its last task does, and the profile of issue 8 (bench/RESULTS.md) showed
+  // whole tiles leave a thread idle for up to one heavy tile's time per draw. A sub-tile
+  // boundary is a multiple of 32, hence of the 8x8 blocks and 2x2 quads, so every pixel is
+  // rasterized exactly as in its whole tile, by one task walking the bins in submission order.
+  // (A watched pixel keeps whole tiles: its record is one list per tile.)
+  // (The profile build, draw_profile.h, splits at 1 thread too: its 2-thread estimate then
+  // schedules the tasks a 2-thread run would.)
+  const bool several = pool_->size() > 1 || prof::kEnabled;
+  const int split = options_.split_tiles && several && !watching ? 2 : 1;
+  const std::size_t per_tile = static_cast<std::size_t>(split) * static_cast<std::size_t>(split);
   const int nworkers = pool_->size();
   std::vector<DrawStats> wstats(static_cast<std::size_t>(nworkers));
   std::vector<std::vector<RecordedFragment>> watched(watching ? ntiles : 0);
@@ -1322,11 +1340,18 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     if (hiz.policy.any()) { hiz_.begin_draw(fb); hiz.cache = &hiz_; }
   }
   prof_t = prof::lap(prof::kWorkList, prof_t);
-  pool_->parallel_for(work.size(), [&](std::size_t wi, int worker) {
-    struct Busy { std::uint64_t t; ~Busy() { prof::add_busy(prof::kRaster, t); } } busy{prof::now_ns()};
-    const std::uint32_t ti = work[wi];
+  prof::Tasks rtasks(work.size() * per_tile);
+  if constexpr (prof::kEnabled) {
+    rtasks.cost.resize(rtasks.d.size());
+    for (std::size_t i = 0; i < rtasks.d.size(); ++i) { rtasks.key[i] = work[i / per_tile] * per_tile + i % per_tile; rtasks.cost[i] = tile_cost_[work[i / per_tile]]; }
+  }
+  pool_->parallel_for(work.size() * per_tile, [&](std::size_t wi, int worker) {
+    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kRaster, t); k.record(i, t); } } busy{rtasks, wi, prof::now_ns()};
+    const std::uint32_t ti = work[wi / per_tile];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
-    const Rect tile = intersect(Rect{tx * kTileSize, ty * kTileSize, kTileSize, kTileSize}, ctx.rect);
+    const int sub = kTileSize / split, sx = static_cast<int>(wi % per_tile) % split, sy = static_cast<int>(wi % per_tile) / split;
+    const Rect tile = intersect(Rect{tx * kTileSize + sx * sub, ty * kTileSize + sy * sub, sub, sub}, ctx.rect);
+    if (tile.empty()) return;
     Stage stage;
     stage.fs = &fs;
     stage.st = &st;
@@ -1350,6 +1375,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     }
   });
   prof_t = prof::lap(prof::kRaster, prof_t);
+  rtasks.finish(prof::kRaster);
   for (const auto& w : wstats) stats += w;
   if (watching)
     for (auto& w : watched) rec->fragments.insert(rec->fragments.end(), w.begin(), w.end());

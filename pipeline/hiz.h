@@ -10,8 +10,8 @@
 // The cache lives for one draw: every draw starts with all blocks unknown and computes a
 // block's bounds from the depth buffer the first time a triangle meets it, and again after
 // a rasterized block may have written depth. So clears, direct writes between draws and
-// framebuffer resizes need no bookkeeping. A block lies inside one 64x64 tile (64 is a
-// multiple of 8), and a tile is rasterized by one thread, so each entry has one owner.
+// framebuffer resizes need no bookkeeping. A block lies inside one 32x32 sub-tile (32 is a
+// multiple of 8), and a sub-tile is rasterized by one thread, so each entry has one owner.
 #pragma once
 
 #include <algorithm>
@@ -309,8 +309,9 @@ class HierarchicalDepth {
     b.dirty = false;
   }
 
-  // The gate's tiles are the pipeline's 64x64 tiles (one owner thread each).
-  static constexpr int kGateTile = 64, kGateQueries = 32, kGateRatio = 8;
+  // The gate's tiles are the 32x32 quarters of the pipeline's 64x64 tiles: the smallest task
+  // the draw hands a thread (PipelineOptions::split_tiles), so each gate has one owner thread.
+  static constexpr int kGateTile = 32, kGateQueries = 32, kGateRatio = 8;
   struct Gate {
     std::uint32_t epoch = 0, queries = 0, skips = 0;
   };

@@ -1,9 +1,10 @@
 // The parallel front end (pipeline/draw.h): each chunk of primitives is set up and binned by
-// whichever thread takes it, tiles are handed out heaviest first. Per pixel the primitives must
+// whichever thread takes it, tiles are handed out heaviest first and, with several threads,
+// as four 32x32 sub-tiles each. Per pixel the primitives must
 // still land in submission order (design contract 1), so a soup of thousands of overlapping,
 // order-dependent (alpha-blended, stencil-inverting) primitives, with a geometry shader and
 // near / far / guard-band clipping, must give the same bytes for any thread count, with the tile
-// order option on and off, and as with one front-end chunk (a DrawRecord forces one chunk).
+// order and split options on and off, and as with one front-end chunk (a DrawRecord forces one).
 #include <gtest/gtest.h>
 
 #include <array>
@@ -163,13 +164,15 @@ TEST(ParallelBinning, SubmissionOrderForAnyThreadCountAndChunking) {
   EXPECT_GT(ref.stats.depth_failed, 10000u);
   for (const int threads : {1, 2, 3, 8})
     for (const bool largest_first : {true, false})
-      for (const bool one_chunk : {false, true}) {
-        SCOPED_TRACE(testing::Message() << threads << " threads, largest_tiles_first " << largest_first << ", one chunk "
-                                        << one_chunk);
-        o.threads = threads;
-        o.largest_tiles_first = largest_first;
-        EXPECT_TRUE(same_frame(render(soup, o, one_chunk), ref));
-      }
+      for (const bool split : {true, false})
+        for (const bool one_chunk : {false, true}) {
+          SCOPED_TRACE(testing::Message() << threads << " threads, largest_tiles_first " << largest_first << ", split_tiles "
+                                          << split << ", one chunk " << one_chunk);
+          o.threads = threads;
+          o.largest_tiles_first = largest_first;
+          o.split_tiles = split;
+          EXPECT_TRUE(same_frame(render(soup, o, one_chunk), ref));
+        }
 }
 
 TEST(ParallelBinning, RepeatedRunsAtTwoThreadsAreIdentical) {
