@@ -152,8 +152,11 @@ struct PipelineOptions {
   // draw skip under 1 in 8 stops querying for that draw (the cost side; see bench/RESULTS.md).
   bool hierarchical_depth = true;
   // Scheduling only, not a skip (the image cannot depend on it: tiles are disjoint): hand out
-  // the tiles of a draw heaviest first (estimated from their bins) instead of in row order.
-  bool largest_tiles_first = true;
+  // the tiles of a draw heaviest first (estimated from their bins: pixels of the primitives'
+  // bounds plus 64 per entry) instead of in row order. Off: with 32x32 sub-tiles the profile's
+  // 2-thread estimate was equal or worse than row order for every algorithm (the estimate
+  // does not see the fragment shader's cost; bench/RESULTS.md, issue 8 thread scaling).
+  bool largest_tiles_first = false;
   // Scheduling only, not a skip: with 2 or more threads, rasterize each 64x64 tile as four
   // 32x32 tasks (finer load balance; pixels are rasterized identically).
   bool split_tiles = true;
@@ -1178,10 +1181,12 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   const std::size_t ntiles = rasterize ? static_cast<std::size_t>(tw) * th : 0;
 
   // --- Geometry stage, clipping, setup and binning, in chunks of consecutive primitives.
-  // The image does not depend on the chunking (see the top of this file); chunks are small
-  // enough for the threads to share them, and at most 64 per draw so that walking every
+  // The image does not depend on the chunking (see the top of this file). Chunks of 128: the
+  // geometry stage and clipping cost varies a lot between primitives (silhouette edges emit
+  // and clip extruded quads, others nothing), and with 512 the profile showed one chunk
+  // holding a thread for most of the stage; at most 64 chunks per draw so that walking every
   // chunk's list per tile stays cheap.
-  const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : std::max<std::size_t>(512, (prims.size() + 63) / 64);
+  const std::size_t kPrimChunk = rec ? std::max<std::size_t>(prims.size(), 1) : std::max<std::size_t>(128, (prims.size() + 63) / 64);
   const std::size_t nchunks = (prims.size() + kPrimChunk - 1) / kPrimChunk;
   if (chunk_stores_.size() < 3 * nchunks) chunk_stores_.resize(3 * nchunks);
   if (chunk_bins_.size() < nchunks) chunk_bins_.resize(nchunks);
@@ -1291,9 +1296,10 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   }
   if (!rasterize) return stats;
   prof_t = prof::lap(prof::kBinning, prof_t);
-  // --- The tile work list, heaviest first: threads take tiles dynamically, so the draw
-  // ends when the last tile does; starting the big ones first leaves small ones to fill the
-  // gaps (longest-processing-time order). Ties keep ascending tile order.
+  // --- The tile work list, in row order or (largest_tiles_first) heaviest first: threads
+  // take tiles dynamically, so the draw ends when the last tile does; starting the big ones
+  // first would leave small ones to fill the gaps (longest-processing-time order) if the
+  // estimate were good. Ties keep ascending tile order.
   std::vector<std::uint32_t>& work = work_;
   work.clear();
   tile_cost_.assign(ntiles, 0);

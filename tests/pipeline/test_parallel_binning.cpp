@@ -155,10 +155,10 @@ TEST(ParallelBinning, SubmissionOrderForAnyThreadCountAndChunking) {
   PipelineOptions o;
   o.threads = 1;
   const Frame ref = render(soup, o, /*one_chunk=*/true);
-  // The soup exercises what it claims: many chunks of 512, a geometry shader, real clipping,
+  // The soup exercises what it claims: many front-end chunks, a geometry shader, real clipping,
   // and enough overdraw that order matters.
-  EXPECT_GT(ref.stats.primitives_assembled, 4u * 512u);
-  EXPECT_GT(ref.stats.gs_invocations, 4u * 512u);
+  EXPECT_GT(ref.stats.primitives_assembled, 8u * 512u);
+  EXPECT_GT(ref.stats.gs_invocations, 8u * 256u);
   EXPECT_GT(ref.stats.primitives_clipped, 500u);
   EXPECT_GT(ref.stats.fragments_passed, 200000u);
   EXPECT_GT(ref.stats.depth_failed, 10000u);
