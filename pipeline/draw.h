@@ -178,6 +178,15 @@ auto fs_result_type() {
 template <class FS, class V>
 using fs_result_t = typename decltype(fs_result_type<FS, V>())::type;
 
+// Optional memory hint of a fragment shader: `void prefetch(const V& in) const` starts the
+// loads a fragment will make (a shadow map texel, a texture footprint) without using them.
+// shade_quad calls it for every covered lane of a quad before it shades the first, so the
+// quad's cache misses overlap instead of following one another (issue 8: a shadow lookup in
+// a 2048^2 map misses on nearly every fragment, since neighbouring pixels are several texels
+// apart). A hint changes no value: the shader reads the same texels afterwards.
+template <class FS, class V>
+constexpr bool fs_prefetches = requires(const FS& fs, const V& v) { fs.prefetch(v); };
+
 template <class FS>
 constexpr bool fs_writes_depth() {
   if constexpr (requires { FS::writes_depth; }) return FS::writes_depth;
@@ -465,6 +474,7 @@ struct FragmentStage {
   static constexpr bool kMayDiscard = is_optional<R>::value;
   static constexpr bool kWritesDepth = fs_writes_depth<FS>();
   static constexpr bool kWantsQuad = fs_takes_quad<FS, V>;
+  static constexpr bool kPrefetches = fs_prefetches<FS, V>;
 
   const FS* fs;
   const DrawState* st;
@@ -948,12 +958,29 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
   if constexpr (FragmentStage<V, FS>::kWantsQuad) {
     Quad<V> q;
     for (int l = 0; l < 4; ++l) q.lane[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+    if constexpr (FragmentStage<V, FS>::kPrefetches)
+      for (int l = 0; l < 4; ++l)
+        if (mask >> l & 1) stage.fs->prefetch(q.lane[l]);
     for (int l = 0; l < 4; ++l) {
       if (!(mask >> l & 1)) continue;
       q.index = l;
       const float z = interpolate_depth(s, lin[l]);
       const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
       stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q,
+                     glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
+    }
+  } else if constexpr (FragmentStage<V, FS>::kPrefetches) {
+    V in[4];
+    for (int l = 0; l < 4; ++l)
+      if (mask >> l & 1) {
+        in[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
+        stage.fs->prefetch(in[l]);
+      }
+    for (int l = 0; l < 4; ++l) {
+      if (!(mask >> l & 1)) continue;
+      const float z = interpolate_depth(s, lin[l]);
+      const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
+      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in[l], nullptr,
                      glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
     }
   } else {

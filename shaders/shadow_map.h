@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <concepts>
 
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
@@ -54,6 +55,9 @@ struct ShadowReceiverVS {
 // plus the receiver plane's depth gradient d(ref)/d(uv) (Isidoro 2006, "receiver plane depth
 // bias") from the quad's screen-space derivatives, so every filter tap compares against the
 // receiver's own plane instead of the fragment's single depth (no acne under wide kernels).
+// The gradient costs three more projections and two divisions per fragment, so a policy
+// that says needs_receiver_plane() == false (all its taps sit at uv itself) gets dref_duv = 0
+// (receiver_plane_quad below); a policy without that member always gets the gradient.
 struct ShadowCoord {
   glm::vec2 uv{0.0f};
   float ref = 0.0f;
@@ -67,6 +71,14 @@ inline bool project_to_shadow_map(const glm::vec4& lc, glm::vec3& uvz) {
   const glm::vec3 ndc = glm::vec3(lc) / lc.w;
   uvz = ndc * 0.5f + 0.5f;
   return std::isfinite(uvz.x) && std::isfinite(uvz.y) && std::isfinite(uvz.z);
+}
+
+template <class Policy, class V>
+const Quad<V>* receiver_plane_quad(const Policy& policy, const Quad<V>& quad) {
+  if constexpr (requires { { policy.needs_receiver_plane() } -> std::convertible_to<bool>; })
+    return policy.needs_receiver_plane() ? &quad : nullptr;
+  else
+    return &quad;
 }
 
 template <class V>
@@ -117,6 +129,31 @@ inline float shadow_scaled_coord(float c, int size) {
   if (c != c) c = 0.0f;
   return std::clamp(c * static_cast<float>(size), -16777216.0f, 16777216.0f);
 }
+// Memory hint for a filter about to read the texels [x - r, x + r] x [y - r, y + r] around
+// the texel under light-clip position `lc` (FragmentStage's prefetch hook, pipeline/draw.h):
+// one prefetch per row end, clamped to the map. Only a hint: no value depends on it, so it
+// need not round exactly as the lookup does. Forced inline, like the prefetch members that
+// call it: GCC 12 marks an out-of-line function whose only effect is __builtin_prefetch as
+// const and deletes its calls (checked: no prefetcht0 in the objects without it).
+PENUMBRA_HOT_INLINE void prefetch_shadow_texels(const Texture2D& m, const glm::vec4& lc, int r) {
+#if defined(__GNUC__)
+  if (!(lc.w > 1e-20f)) return;
+  const float u = (lc.x / lc.w * 0.5f + 0.5f) * static_cast<float>(m.width());
+  const float v = (lc.y / lc.w * 0.5f + 0.5f) * static_cast<float>(m.height());
+  if (!(u > -1.0f && v > -1.0f && u < static_cast<float>(m.width() + 1) && v < static_cast<float>(m.height() + 1))) return;
+  const int x = static_cast<int>(u), y = static_cast<int>(v);
+  const int x0 = std::clamp(x - r, 0, m.width() - 1), x1 = std::clamp(x + r, 0, m.width() - 1);
+  const int y0 = std::clamp(y - r, 0, m.height() - 1), y1 = std::clamp(y + r, 0, m.height() - 1);
+  const float* d = m.data();
+  for (int yy = y0; yy <= y1; ++yy) {
+    __builtin_prefetch(d + m.index(x0, yy));
+    if (x1 != x0) __builtin_prefetch(d + m.index(x1, yy));
+  }
+#else
+  (void)m; (void)lc; (void)r;
+#endif
+}
+
 inline bool shadow_texel_lit(const Texture2D& m, int x, int y, float ref) {
   if (x < 0 || y < 0 || x >= m.width() || y >= m.height()) return true;  // border depth 1 >= ref
   const float d = m.data()[m.index(x, y)];
@@ -173,6 +210,8 @@ inline float compare_linear(const Texture2D& m, glm::vec2 uv, float ref) {
 // One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.
 struct HardShadow {
   const Texture2D* map = nullptr;
+  static constexpr bool needs_receiver_plane() { return false; }  // one tap at uv: no plane
+  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 0); }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_nearest(*map, sc.uv, sc.ref);
@@ -183,6 +222,8 @@ struct HardShadow {
 // (sampler2DShadow with GL_LINEAR).
 struct BilinearShadow {
   const Texture2D* map = nullptr;
+  static constexpr bool needs_receiver_plane() { return false; }  // one compare at uv, ref
+  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 1); }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_linear(*map, sc.uv, sc.ref);
@@ -198,6 +239,10 @@ struct PcfShadow {
   // Tap (i, j) sits at uv + ((i, j) - (n-1)/2) texels. With nearest taps that is texel
   // floor(u W - (n-1)/2) + i exactly when (n-1)/2 is whole, so one floor per fragment finds
   // every tap (for even n the taps straddle texel centres: the same floor of u W - (n-1)/2).
+  // n = 1 has one tap at offset (0, 0), where the plane adds dref_duv * 0 = +0 to ref (the
+  // gradient is clamped finite): the same compare without it.
+  bool needs_receiver_plane() const { return n > 1; }
+  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, n / 2 + (bilinear ? 1 : 0)); }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     const int W = map->width(), H = map->height();
@@ -280,7 +325,13 @@ struct ShadowedLambertFS {
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
     return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
-                            reject_facing_away, [&] { return visibility(shadow_coord(in, &q)); });
+                            reject_facing_away, [&] { return visibility(shadow_coord(in, receiver_plane_quad(visibility, q))); });
+  }
+  // The pipeline's memory hint (fs_prefetches, pipeline/draw.h), for policies that have one.
+  PENUMBRA_HOT_INLINE void prefetch(const ShadowReceiverVaryings& in) const
+    requires requires(const Visibility& v, const glm::vec4& lc) { v.prefetch(lc); }
+  {
+    visibility.prefetch(in.light_clip);
   }
 };
 

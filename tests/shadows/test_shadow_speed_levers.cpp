@@ -162,6 +162,47 @@ TEST(ShadowSpeedLevers, SeparableBilinearPcfEqualsPerTapCompares) {
   }
 }
 
+// The shadow-map receivers give the pipeline their memory hint (fs_prefetches, pipeline/draw.h;
+// tests/pipeline/test_prefetch_hook.cpp checks the hint's order and that it changes no byte).
+static_assert(detail::fs_prefetches<ShadowedLambertFS<HardShadow>, ShadowReceiverVaryings>);
+static_assert(detail::fs_prefetches<ShadowedLambertFS<BilinearShadow>, ShadowReceiverVaryings>);
+static_assert(detail::fs_prefetches<ShadowedLambertFS<PcfShadow>, ShadowReceiverVaryings>);
+
+// Policies whose taps all sit at uv skip the receiver-plane gradient (receiver_plane_quad):
+// their value with dref_duv = 0 equals their value with any gradient, bit for bit; the
+// policies that offset taps still get it.
+TEST(ShadowSpeedLevers, ReceiverPlaneOnlyWhereTapsAreOffset) {
+  const Texture2D map = test_map(61);
+  std::mt19937 rng(9);
+  const HardShadow hard{&map};
+  const BilinearShadow bilinear{&map};
+  const PcfShadow pcf1{&map, 1, false}, pcf3{&map, 3, false}, pcf3b{&map, 3, true};
+  EXPECT_FALSE(hard.needs_receiver_plane());
+  EXPECT_FALSE(bilinear.needs_receiver_plane());
+  EXPECT_FALSE(pcf1.needs_receiver_plane());
+  EXPECT_TRUE(pcf3.needs_receiver_plane());
+  EXPECT_TRUE(pcf3b.needs_receiver_plane());
+  const Quad<ShadowReceiverVaryings> q{};
+  EXPECT_EQ(receiver_plane_quad(hard, q), nullptr);
+  EXPECT_EQ(receiver_plane_quad(pcf3, q), &q);
+  struct NoSay {   // a policy that does not say: gets the gradient
+    float operator()(const ShadowCoord&) const { return 1.0f; }
+  };
+  EXPECT_EQ(receiver_plane_quad(NoSay{}, q), &q);
+  int differs = 0;
+  for (int i = 0; i < 4000; ++i) {
+    ShadowCoord sc = random_coord(rng);
+    ShadowCoord flat = sc;
+    flat.dref_duv = glm::vec2(0.0f);
+    auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
+    ASSERT_EQ(bits(hard(sc)), bits(hard(flat)));
+    ASSERT_EQ(bits(bilinear(sc)), bits(bilinear(flat)));
+    ASSERT_EQ(bits(pcf1(sc)), bits(pcf1(flat)));
+    differs += pcf3(sc) != pcf3(flat);   // the gradient matters where taps are offset
+  }
+  EXPECT_GT(differs, 50);
+}
+
 namespace {
 
 struct Frame {
