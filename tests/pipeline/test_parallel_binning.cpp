@@ -16,6 +16,7 @@
 
 #include "pipeline/draw.h"
 #include "pipeline/geometry.h"
+#include "tests/support/frame_bytes.h"
 
 using namespace penumbra;
 
@@ -78,8 +79,7 @@ Soup make_soup() {
 }
 
 struct Frame {
-  std::vector<std::uint8_t> color0, stencil;
-  std::vector<float> color1, depth;
+  testing_support::FrameBytes bytes;
   DrawStats stats;
 };
 
@@ -126,20 +126,12 @@ Frame render(const Soup& soup, const PipelineOptions& opt, bool one_chunk) {
   st.color_mask[1] = ColorMask::none();
   st.depth.func = CompareFunc::Less;
   f.stats += p.draw(fb, st, mesh(soup.triangles, Topology::Triangles), PassVS{}, ColorFS{});
-  f.color0 = fb.color(0).rgba8();
-  f.color1 = fb.color(1).floats();
-  f.depth = fb.depth_data();
-  f.stencil = fb.stencil_data();
+  f.bytes = testing_support::FrameBytes::of(fb);
   return f;
 }
 
 ::testing::AssertionResult same_frame(const Frame& a, const Frame& b) {
-  if (a.color0 != b.color0) return ::testing::AssertionFailure() << "colour target 0 differs";
-  if (a.color1.size() != b.color1.size() || std::memcmp(a.color1.data(), b.color1.data(), a.color1.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "colour target 1 differs";
-  if (a.depth.size() != b.depth.size() || std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "depth differs";
-  if (a.stencil != b.stencil) return ::testing::AssertionFailure() << "stencil differs";
+  if (auto r = testing_support::same_bytes(a.bytes, b.bytes); !r) return r;
   const DrawStats &x = a.stats, &y = b.stats;
   if (x.fragments != y.fragments || x.fragments_passed != y.fragments_passed || x.depth_failed != y.depth_failed ||
       x.primitives_rasterized != y.primitives_rasterized || x.primitives_clipped != y.primitives_clipped ||

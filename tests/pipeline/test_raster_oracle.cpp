@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pipeline/draw.h"
+#include "tests/support/frame_bytes.h"
 
 using namespace penumbra;
 
@@ -448,8 +449,7 @@ Scene make_scene(int W, int H) {
 }
 
 struct Frame {
-  std::vector<std::uint8_t> rgba8, stencil;
-  std::vector<float> rgba32f, depth;
+  testing_support::FrameBytes bytes;   // colour 0 is RGBA8, colour 1 RGBA32F
   std::uint64_t fragments = 0, passed = 0, depth_failed = 0;
 };
 
@@ -494,23 +494,11 @@ Frame render(const Scene& sc, int W, int H, const PipelineOptions& opt) {
   st.raster.offset_units = -2.0f;
   st.raster.cull = CullMode::Back;
   draw(sc.triangles, Topology::Triangles);
-  f.rgba8 = fb.color(0).rgba8();
-  f.rgba32f = fb.color(1).floats();
-  f.depth = fb.depth_data();
-  f.stencil = fb.stencil_data();
+  f.bytes = testing_support::FrameBytes::of(fb);
   return f;
 }
 
-::testing::AssertionResult same_frame(const Frame& a, const Frame& b) {
-  if (a.rgba8 != b.rgba8) return ::testing::AssertionFailure() << "RGBA8 colour differs";
-  if (a.rgba32f.size() != b.rgba32f.size() ||
-      std::memcmp(a.rgba32f.data(), b.rgba32f.data(), a.rgba32f.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "RGBA32F colour differs";
-  if (a.depth.size() != b.depth.size() || std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) != 0)
-    return ::testing::AssertionFailure() << "depth differs";
-  if (a.stencil != b.stencil) return ::testing::AssertionFailure() << "stencil differs";
-  return ::testing::AssertionSuccess();
-}
+::testing::AssertionResult same_frame(const Frame& a, const Frame& b) { return testing_support::same_bytes(a.bytes, b.bytes); }
 
 }  // namespace
 
