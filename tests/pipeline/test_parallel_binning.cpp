@@ -85,14 +85,7 @@ struct Frame {
 
 Frame render(const Soup& soup, const PipelineOptions& opt, bool one_chunk) {
   constexpr int W = 333, H = 211;   // not a multiple of 64: partial tiles on two sides
-  FramebufferDesc d;
-  d.width = W;
-  d.height = H;
-  d.color[0] = ColorFormat::RGBA8;
-  d.color[1] = ColorFormat::RGBA32F;
-  Framebuffer fb(d);
-  fb.clear_color(0, glm::vec4(0.1f, 0.2f, 0.3f, 1.0f));
-  fb.clear_color(1, glm::vec4(0.0f));
+  Framebuffer fb = testing_support::make_mrt_frame(W, H);
   DrawState st;
   st.depth.test = true;
   st.depth.func = CompareFunc::LEqual;

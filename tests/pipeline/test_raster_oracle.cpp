@@ -454,13 +454,7 @@ struct Frame {
 };
 
 Frame render(const Scene& sc, int W, int H, const PipelineOptions& opt) {
-  FramebufferDesc d;
-  d.width = W;
-  d.height = H;
-  d.color[0] = ColorFormat::RGBA8;
-  d.color[1] = ColorFormat::RGBA32F;
-  Framebuffer fb(d);
-  fb.clear_color(0, glm::vec4(0.1f, 0.2f, 0.3f, 1.0f));
+  Framebuffer fb = testing_support::make_mrt_frame(W, H);
   DrawState st;
   st.depth.test = true;
   st.stencil.test = true;

@@ -27,6 +27,20 @@ struct FrameBytes {
   }
 };
 
+// The two-target frame of the rasterizer's determinism tests: colour 0 RGBA8 cleared to
+// (0.1, 0.2, 0.3, 1), colour 1 RGBA32F cleared to 0, depth 1, stencil 0.
+inline Framebuffer make_mrt_frame(int width, int height) {
+  FramebufferDesc d;
+  d.width = width;
+  d.height = height;
+  d.color[0] = ColorFormat::RGBA8;
+  d.color[1] = ColorFormat::RGBA32F;
+  Framebuffer fb(d);
+  fb.clear_color(0, glm::vec4(0.1f, 0.2f, 0.3f, 1.0f));
+  fb.clear_color(1, glm::vec4(0.0f));
+  return fb;
+}
+
 inline bool same_floats(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
