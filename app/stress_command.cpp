@@ -355,6 +355,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
       res.notes.push_back("depth precision limit: z-pass off z-fail on " + std::to_string(diff) + " surface px");
     else if (zpass_valid && diff) res.failures.push_back("zpass=zfail: " + std::to_string(diff) + " stencil mask pixels differ on surfaces (camera outside the volumes)");
     if (!zpass_valid) res.notes.push_back("eye in a volume or near plane through one: z-pass off z-fail on " + std::to_string(diff) + " surface px (expected)");
+    if (sky) res.notes.push_back("background: z-pass off z-fail on " + std::to_string(sky) + " px (rays ending in a volume at infinity, unlit either way)");
   }
 
   // error against the ray-traced truth
