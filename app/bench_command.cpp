@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pipeline/draw_profile.h"
 #include "shadows/area_light.h"
 #include "shadows/ground_truth.h"
 #include "shadows/shadow_map.h"
@@ -42,7 +43,10 @@ BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene&
     shadows::PassTimes t;
     FrameStats st;
     const auto t0 = std::chrono::steady_clock::now();
-    render_algorithm(p, fb, ps, sc, cfg.algo, fo, t, st);
+    {
+      const draw_profile::Scope prof(draw_profile::kFrame);
+      render_algorithm(p, fb, ps, sc, cfg.algo, fo, t, st);
+    }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (f < 0) continue;  // warm-up: caches, allocations
     totals.push_back(ms);

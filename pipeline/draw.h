@@ -21,6 +21,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -306,6 +307,18 @@ class Pipeline {
   void set_threads(int threads);
   const PipelineOptions& options() const { return options_; }
   void set_options(const PipelineOptions& o);
+
+  // Frame work outside draws that splits into disjoint pieces (clears, the display resolve of
+  // shadows::resolve_display): f(i) for every i in [0, n) on this pipeline's threads; the
+  // caller's result must not depend on which thread runs which i. At 1920x1080 the clears and
+  // the resolve were 9 % of a 1-thread sv-zpass frame and serial (bench/RESULTS.md, thread
+  // scaling outside the draw). `profile_as`: the draw_profile phase its tasks are counted in.
+  void parallel_for(std::size_t n, const std::function<void(std::size_t)>& f, draw_profile::Phase profile_as);
+  // glClear as a command of the context: Framebuffer::clear_* with the rows spread over the
+  // pipeline's threads; the same bytes, and the same touched-tile bookkeeping.
+  void clear_color(Framebuffer& fb, int target, glm::vec4 c, const DrawState* state = nullptr);
+  void clear_depth(Framebuffer& fb, float d, const DrawState* state = nullptr);
+  void clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state = nullptr);
 
   // Attach a record (or nullptr): each following draw replaces its contents with what that
   // draw produced. Recording runs the front end in one chunk; the image is unchanged.

@@ -1,7 +1,8 @@
-// Where a draw's wall time goes, serial against parallel (issue 8 target 3): a compile-time
-// switch, off by default, that costs nothing when off. Configure with
+// Where a draw's and a frame's wall time goes, serial against parallel (issue 8 target 3): a
+// compile-time switch, off by default, that costs nothing when off. Configure with
 // -DCMAKE_CXX_FLAGS=-DPENUMBRA_DRAW_PROFILE=1 to accumulate steady_clock phases of every
-// Pipeline::draw in the process and print them to standard error at exit.
+// Pipeline::draw, every clear and display resolve, and every bench frame in the process and
+// print them to standard error at exit.
 #pragma once
 
 #include <atomic>
@@ -22,16 +23,21 @@ inline constexpr bool kEnabled = PENUMBRA_DRAW_PROFILE != 0;
 // Phases of Pipeline::draw_impl in order. Serial phases run on the calling thread only;
 // for the parallel ones `busy` sums the time each task ran, so wall * threads - busy is the
 // time a thread had nothing to do (load imbalance, wake-up latency).
-enum Phase : int { kAssembly, kSlots, kVertex, kFrontEnd, kBinning, kWorkList, kRaster, kTotal, kPhases };
+// After the draw's phases, the frame's (session 5): framebuffer clears, the display resolve
+// of shadows::resolve_display, and whole bench frames (app/bench_command.cpp); what a frame
+// spends outside these is the techniques' own CPU work (volume extrusion, wedge set-up, copies).
+enum Phase : int { kAssembly, kSlots, kVertex, kFrontEnd, kBinning, kWorkList, kRaster, kTotal,
+                   kClear, kResolve, kFrame, kPhases };
 inline constexpr const char* kNames[kPhases] = {"assembly+validation (serial)", "vertex slots (serial)",
                                                 "vertex stage (parallel)", "gs/clip/setup (parallel)",
                                                 "binning (serial)", "work list+touch+hiz (serial)",
-                                                "raster tiles (parallel)", "whole draw"};
+                                                "raster tiles (parallel)", "whole draw",
+                                                "clears", "resolve_display", "whole frame (bench)"};
 
 struct Totals {
   std::atomic<std::uint64_t> wall[kPhases] = {};
   std::atomic<std::uint64_t> busy[kPhases] = {};
-  std::atomic<std::uint64_t> draws{0};
+  std::atomic<std::uint64_t> draws{0}, frames{0};
   // Load-independent estimate of a parallel phase at 2 threads, from its task durations
   // (meaningful in a 1-thread run): list scheduling of the tasks on 2 workers in the order the
   // pool hands them out (sim2), in ascending task/tile index (sim2_rows, the old row order of
@@ -39,6 +45,9 @@ struct Totals {
   // sim2_cost: in the order of the tiles' estimated cost, heaviest first (what
   // PipelineOptions::largest_tiles_first does with 2 or more threads).
   std::atomic<std::uint64_t> sim2[kPhases] = {}, sim2_rows[kPhases] = {}, ideal2[kPhases] = {}, sim2_cost[kPhases] = {};
+  // Wall time of the parallel_for calls of the phases outside draws (clears, resolves), whose
+  // serial bookkeeping around them stays serial in the 2-thread frame estimate.
+  std::atomic<std::uint64_t> par_wall[kPhases] = {};
   std::atomic<int> threads{1};
   ~Totals() {
     if (!kEnabled || draws.load() == 0) return;
@@ -47,7 +56,9 @@ struct Totals {
                  threads.load());
     for (int p = 0; p < kPhases; ++p) {
       const double w = static_cast<double>(wall[p].load()) * 1e-6, b = static_cast<double>(busy[p].load()) * 1e-6;
-      std::fprintf(stderr, "  %-32s wall %9.2f ms (%5.1f%%)", kNames[p], w, 100.0 * w * 1e6 / total);
+      // Draw phases in % of all draws, frame phases in % of all frames.
+      const double of = p > kTotal && wall[kFrame].load() > 0 ? static_cast<double>(wall[kFrame].load()) : total;
+      std::fprintf(stderr, "  %-32s wall %9.2f ms (%5.1f%%)", kNames[p], w, 100.0 * w * 1e6 / of);
       if (b > 0) std::fprintf(stderr, "  busy %9.2f ms  idle %5.1f%%", b, 100.0 * (1.0 - b / (w * threads.load())));
       if (sim2[p].load() > 0)
         std::fprintf(stderr, "  2-thread sim %8.2f ms (rows %8.2f, cost order %8.2f, ideal %8.2f)",
@@ -55,6 +66,25 @@ struct Totals {
                      static_cast<double>(sim2_cost[p].load()) * 1e-6, static_cast<double>(ideal2[p].load()) * 1e-6);
       std::fprintf(stderr, "\n");
     }
+    const std::uint64_t nf = frames.load();
+    if (nf == 0) return;
+    // Per frame: the time outside draws, clears and resolves, and the frame at 2 threads
+    // estimated from a 1-thread run: each parallel phase's wall replaced by its 2-worker
+    // list schedule (sim2); everything else stays serial.
+    auto ms = [&](std::uint64_t ns) { return static_cast<double>(ns) * 1e-6 / static_cast<double>(nf); };
+    const std::uint64_t frame = wall[kFrame].load();
+    const std::uint64_t inside = wall[kTotal].load() + wall[kClear].load() + wall[kResolve].load();
+    std::int64_t est = static_cast<std::int64_t>(frame);
+    for (const Phase p : {kVertex, kFrontEnd, kRaster, kClear, kResolve})
+      if (sim2[p].load() > 0)
+        est -= static_cast<std::int64_t>(par_wall[p].load() > 0 ? par_wall[p].load() : wall[p].load()) -
+               static_cast<std::int64_t>(sim2[p].load());
+    std::fprintf(stderr, "frame profile: %llu frames; per frame: whole %.3f ms, draws %.3f, clears %.3f, resolve %.3f, "
+                 "other %.3f ms\n", static_cast<unsigned long long>(nf), ms(frame), ms(wall[kTotal].load()),
+                 ms(wall[kClear].load()), ms(wall[kResolve].load()), frame > inside ? ms(frame - inside) : 0.0);
+    std::fprintf(stderr, "  2-thread estimate (from a 1-thread run) %.3f ms per frame: %.2fx\n",
+                 ms(static_cast<std::uint64_t>(std::max<std::int64_t>(est, 1))),
+                 static_cast<double>(frame) / static_cast<double>(std::max<std::int64_t>(est, 1)));
   }
 };
 
@@ -83,6 +113,21 @@ inline std::uint64_t lap(Phase p, std::uint64_t since) {
 inline void add_busy(Phase p, std::uint64_t since) {
   if constexpr (kEnabled) totals().busy[p].fetch_add(now_ns() - since, std::memory_order_relaxed);
 }
+
+// Adds the wall time of a scope to phase p (clears, resolves, frames).
+struct Scope {
+  Phase p;
+  std::uint64_t t0 = now_ns();
+  explicit Scope(Phase phase) : p(phase) {}
+  ~Scope() {
+    if constexpr (kEnabled) {
+      lap(p, t0);
+      if (p == kFrame) totals().frames.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  Scope(const Scope&) = delete;
+  Scope& operator=(const Scope&) = delete;
+};
 
 // Durations of the tasks of one parallel_for, by task index; `key` orders them for sim2_rows.
 struct Tasks {

@@ -1,6 +1,8 @@
 // Render target storage, format conversion and clears.
 #include "pipeline/framebuffer.h"
 
+#include "pipeline/draw_profile.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -123,10 +125,38 @@ bool Framebuffer::touched_only(int a, const std::array<std::uint32_t, 4>& value,
       std::uint8_t& f = t.tiles[static_cast<std::size_t>(ty) * touch_tiles_x_ + tx];
       if (!f) continue;
       f = 0;
-      out.push_back(intersect(bounds(), Rect{tx * kTouchTile, ty * kTouchTile, kTouchTile, kTouchTile}));
+      ++tiles_cleared_;
+      const Rect r = intersect(bounds(), Rect{tx * kTouchTile, ty * kTouchTile, kTouchTile, kTouchTile});
+      // A run of touched tiles in one tile row is one rectangle (same rows, adjacent columns):
+      // fewer, longer rows to fill, and bigger pieces for a parallel clear.
+      if (!out.empty() && out.back().y == r.y && out.back().x + out.back().width == r.x) out.back().width += r.width;
+      else out.push_back(r);
     }
-  tiles_cleared_ += out.size();
   return true;
+}
+
+void Framebuffer::fill_rects(const std::vector<Rect>& rects, const ParallelFor* par,
+                             const std::function<void(const Rect&)>& fill) {
+  if (!par) {
+    for (const Rect& r : rects) fill(r);
+    return;
+  }
+  // Pieces of whole rows, about kPiecePixels each (a 64x64 tile is one piece, a 1920-wide
+  // rectangle 8 rows): a full 1080p clear becomes ~130 pieces, enough to balance 2..8
+  // threads, each long enough (16 K pixels, 16 to 256 KB) that handing it out costs little.
+  constexpr int kPiecePixels = 16384;
+  clear_pieces_.clear();
+  for (const Rect& r : rects) {
+    const int rows = std::max(1, kPiecePixels / std::max(1, r.width));
+    for (int y = r.y; y < r.y + r.height; y += rows)
+      clear_pieces_.push_back(Rect{r.x, y, r.width, std::min(rows, r.y + r.height - y)});
+  }
+  if (clear_pieces_.size() <= 1) {
+    for (const Rect& r : clear_pieces_) fill(r);
+    return;
+  }
+  const std::vector<Rect>& pieces = clear_pieces_;
+  (*par)(pieces.size(), [&](std::size_t i) { fill(pieces[i]); });
 }
 
 void Framebuffer::mark_rect(int a, const Rect& r) {
@@ -145,25 +175,22 @@ std::array<std::uint32_t, 4> clear_bits(const void* v, std::size_t n) {
 bool whole(const Rect& r, int w, int h) { return r.x == 0 && r.y == 0 && r.width == w && r.height == h; }
 }  // namespace
 
-void Framebuffer::clear_color(int target, glm::vec4 c, const DrawState* state) {
+void Framebuffer::clear_color(int target, glm::vec4 c, const DrawState* state, const ParallelFor* par) {
+  const draw_profile::Scope prof(draw_profile::kClear);
   // Validate the target before reading its mask: color_mask[target] is out of bounds for a
   // bad index (glClearBufferfv with a bad draw buffer is an error, GL 4.6 §17.4.3.1).
   ColorTarget& t = color(target);
   const ColorMask mask = state ? state->color_mask[target] : ColorMask{};
   const Rect r = clear_rect(state);
   const bool full = mask.bits == 0xF && whole(r, width_, height_);
-  if (full) {
-    std::vector<Rect> tiles;
-    if (touched_only(target, clear_bits(&c, sizeof(c)), tiles)) {
-      for (const Rect& tr : tiles) t.clear(c, tr, mask);
-      return;
-    }
-  }
-  t.clear(c, r, mask);
+  auto fill = [&](const Rect& q) { t.clear(c, q, mask); };
+  if (!(full && touched_only(target, clear_bits(&c, sizeof(c)), clear_rects_))) clear_rects_.assign(1, r);
+  fill_rects(clear_rects_, par, fill);
   if (!full) mark_rect(target, r);
 }
 
-void Framebuffer::clear_depth(float d, const DrawState* state) {
+void Framebuffer::clear_depth(float d, const DrawState* state, const ParallelFor* par) {
+  const draw_profile::Scope prof(draw_profile::kClear);
   if (!has_depth()) return;
   if (state && !state->depth.write) return;
   // Depth clear values are clamped to [0, 1] (glClearDepth); NaN clears to 1.
@@ -174,18 +201,13 @@ void Framebuffer::clear_depth(float d, const DrawState* state) {
     for (int y = q.y; y < q.y + q.height; ++y)
       std::fill_n(depth_.begin() + static_cast<std::ptrdiff_t>(index(q.x, y)), q.width, v);
   };
-  if (full) {
-    std::vector<Rect> tiles;
-    if (touched_only(kMaxColorTargets, clear_bits(&v, sizeof(v)), tiles)) {
-      for (const Rect& tr : tiles) fill(tr);
-      return;
-    }
-  }
-  fill(r);
+  if (!(full && touched_only(kMaxColorTargets, clear_bits(&v, sizeof(v)), clear_rects_))) clear_rects_.assign(1, r);
+  fill_rects(clear_rects_, par, fill);
   if (!full) mark_rect(kMaxColorTargets, r);
 }
 
-void Framebuffer::clear_stencil(std::uint8_t s, const DrawState* state) {
+void Framebuffer::clear_stencil(std::uint8_t s, const DrawState* state, const ParallelFor* par) {
+  const draw_profile::Scope prof(draw_profile::kClear);
   if (!has_stencil()) return;
   const std::uint8_t mask = state ? state->stencil.front.write_mask : 0xFF;
   const Rect r = clear_rect(state);
@@ -197,14 +219,8 @@ void Framebuffer::clear_stencil(std::uint8_t s, const DrawState* state) {
         v = static_cast<std::uint8_t>((v & ~mask) | (s & mask));
       }
   };
-  if (full) {
-    std::vector<Rect> tiles;
-    if (touched_only(kMaxColorTargets + 1, clear_bits(&s, sizeof(s)), tiles)) {
-      for (const Rect& tr : tiles) fill(tr);
-      return;
-    }
-  }
-  fill(r);
+  if (!(full && touched_only(kMaxColorTargets + 1, clear_bits(&s, sizeof(s)), clear_rects_))) clear_rects_.assign(1, r);
+  fill_rects(clear_rects_, par, fill);
   if (!full && mask != 0) mark_rect(kMaxColorTargets + 1, r);
 }
 

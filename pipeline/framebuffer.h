@@ -3,7 +3,9 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -45,6 +47,13 @@ class ColorTarget {
   std::vector<float> float_;         // RGBA32F (4 per pixel) or R32F (1 per pixel)
 };
 
+// How a clear may spread its work over threads: run(n, f) calls f(i) once for every i in
+// [0, n), in any order, on any threads, and returns when all are done (Pipeline::parallel_for;
+// Pipeline::clear_color and friends pass one). Clears hand it disjoint pieces of the buffer,
+// each written with the same value by whichever thread runs it, so the bytes do not depend on
+// it (design contract 1).
+using ParallelFor = std::function<void(std::size_t, const std::function<void(std::size_t)>&)>;
+
 struct FramebufferDesc {
   int width = 0, height = 0;
   std::array<std::optional<ColorFormat>, kMaxColorTargets> color{ColorFormat::RGBA8};
@@ -85,9 +94,11 @@ class Framebuffer {
 
   // glClear honours the scissor and the write masks (GL 4.6 §17.4.3). Pass the draw state
   // whose scissor and masks apply, or nothing to clear the whole buffer.
-  void clear_color(int target, glm::vec4 c, const DrawState* state = nullptr);
-  void clear_depth(float d, const DrawState* state = nullptr);
-  void clear_stencil(std::uint8_t s, const DrawState* state = nullptr);
+  // `par` (optional) spreads the rows over threads: the same bytes, a shorter serial gap
+  // between draws at high resolutions (bench/RESULTS.md, thread scaling outside the draw).
+  void clear_color(int target, glm::vec4 c, const DrawState* state = nullptr, const ParallelFor* par = nullptr);
+  void clear_depth(float d, const DrawState* state = nullptr, const ParallelFor* par = nullptr);
+  void clear_stencil(std::uint8_t s, const DrawState* state = nullptr, const ParallelFor* par = nullptr);
 
   // Clearing only what was touched (issue 8; off by default, a switch of design contract 4).
   // The framebuffer always keeps, per attachment, which 64x64 tiles may differ from the value
@@ -128,6 +139,8 @@ class Framebuffer {
   // (they are listed in `out` and forgotten); false when the whole buffer must be cleared.
   bool touched_only(int a, const std::array<std::uint32_t, 4>& value, std::vector<Rect>& out);
   void mark_rect(int a, const Rect& r);
+  // Runs fill over `rects` (disjoint), cut into pieces of whole rows for `par`.
+  void fill_rects(const std::vector<Rect>& rects, const ParallelFor* par, const std::function<void(const Rect&)>& fill);
 
   int width_ = 0, height_ = 0;
   std::array<std::optional<ColorTarget>, kMaxColorTargets> color_;
@@ -137,6 +150,7 @@ class Framebuffer {
   int touch_tiles_x_ = 0, touch_tiles_y_ = 0;
   std::array<Touched, kAttachments> touched_;
   std::uint64_t tiles_cleared_ = 0;
+  std::vector<Rect> clear_rects_, clear_pieces_;   // scratch of the clears, kept across frames
 };
 
 // Intersection of two rectangles (empty when they do not overlap).

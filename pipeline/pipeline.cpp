@@ -1,4 +1,5 @@
-// The non-template parts of Pipeline: construction, threads, statistics.
+// The non-template parts of Pipeline: construction, threads, statistics, frame work outside
+// draws (clears, parallel_for).
 #include "pipeline/draw.h"
 
 namespace penumbra {
@@ -44,6 +45,42 @@ void Pipeline::set_options(const PipelineOptions& o) {
   const bool rebuild = o.threads != options_.threads;
   options_ = o;
   if (rebuild) pool_ = std::make_unique<ThreadPool>(o.threads);
+}
+
+void Pipeline::parallel_for(std::size_t n, const std::function<void(std::size_t)>& f, draw_profile::Phase profile_as) {
+  namespace prof = draw_profile;
+  prof::Tasks tasks(n);
+  const std::uint64_t t0 = prof::now_ns();
+  pool_->parallel_for(n, [&](std::size_t i, int) {
+    const std::uint64_t t = prof::now_ns();
+    f(i);
+    if constexpr (prof::kEnabled) { prof::add_busy(profile_as, t); tasks.record(i, t); }
+  });
+  if constexpr (prof::kEnabled) {
+    prof::totals().par_wall[profile_as].fetch_add(prof::now_ns() - t0, std::memory_order_relaxed);
+    tasks.finish(profile_as);
+  }
+}
+
+namespace {
+ParallelFor runner(Pipeline& p) {
+  return [&p](std::size_t n, const std::function<void(std::size_t)>& f) { p.parallel_for(n, f, draw_profile::kClear); };
+}
+}  // namespace
+
+void Pipeline::clear_color(Framebuffer& fb, int target, glm::vec4 c, const DrawState* state) {
+  const ParallelFor par = runner(*this);
+  fb.clear_color(target, c, state, &par);
+}
+
+void Pipeline::clear_depth(Framebuffer& fb, float d, const DrawState* state) {
+  const ParallelFor par = runner(*this);
+  fb.clear_depth(d, state, &par);
+}
+
+void Pipeline::clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state) {
+  const ParallelFor par = runner(*this);
+  fb.clear_stencil(s, state, &par);
 }
 
 }  // namespace penumbra

@@ -78,10 +78,10 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   auto t0 = Clock::now();
   begin_frame(fb, o);
   maps_.set_clear_touched_only(o.clear_touched_only);
-  fb.clear_color(0, o.clear_color);
-  fb.clear_color(1, glm::vec4(1.0f));
-  fb.clear_color(2, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
+  p.clear_color(fb, 0, o.clear_color);
+  p.clear_color(fb, 1, glm::vec4(1.0f));
+  p.clear_color(fb, 2, glm::vec4(0.0f));
+  p.clear_depth(fb, 1.0f);
   volumes_.depth_prepass(p, fb, s, cam);   // also sets visibility to 0 on every surface
   t.ms.emplace_back("depth_prepass", ms_since(t0));
 
@@ -131,7 +131,7 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   for (const auto& obj : s.objects)
     p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix},
            AccumulatedLitFS{&vis, light.centre, lc, obj.albedo, s.ambient});
-  resolve_display(fb, o);
+  resolve_display(p, fb, o);
   t.ms.emplace_back("lit", ms_since(t0));
 }
 

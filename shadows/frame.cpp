@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "pipeline/draw_profile.h"
 #include "pipeline/image_io.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -108,24 +109,30 @@ Framebuffer make_frame_buffer(int width, int height) {
   return Framebuffer(d);
 }
 
-void resolve_display(Framebuffer& fb, const FrameOptions&) {
+void resolve_display(Pipeline& p, Framebuffer& fb, const FrameOptions&) {
+  const draw_profile::Scope prof(draw_profile::kResolve);
   ColorTarget& lin = fb.color(2);
   ColorTarget& out = fb.color(0);
-  // A direct write: the tiles of target 0 it stores to are marked for touched-only clears.
+  // One task per 64x64 tile on the pipeline's threads: each pixel is converted on its own, so
+  // the split changes no byte; at 1920x1080 the serial loop was 5 % of a 1-thread sv-zpass
+  // frame (bench/RESULTS.md, thread scaling outside the draw). A direct write: the tiles of
+  // target 0 it stores to are marked for touched-only clears, after the tasks, in tile order.
   constexpr int T = Framebuffer::kTouchTile;
-  for (int ty = 0; ty * T < fb.height(); ++ty)
-    for (int tx = 0; tx * T < fb.width(); ++tx) {
-      bool wrote = false;
-      for (int y = ty * T; y < std::min(fb.height(), ty * T + T); ++y)
-        for (int x = tx * T; x < std::min(fb.width(), tx * T + T); ++x) {
-          const glm::vec4 c = lin.load(x, y);
-          if (c.a > 0.0f) {
-            out.store(x, y, glm::vec4(shaders::encode_display(glm::vec3(c)), 1.0f));
-            wrote = true;
-          }
+  const int tw = (fb.width() + T - 1) / T, th = (fb.height() + T - 1) / T;
+  std::vector<std::uint8_t> wrote(static_cast<std::size_t>(tw) * static_cast<std::size_t>(th), 0);
+  p.parallel_for(wrote.size(), [&](std::size_t i) {
+    const int tx = static_cast<int>(i % static_cast<std::size_t>(tw)), ty = static_cast<int>(i / static_cast<std::size_t>(tw));
+    for (int y = ty * T; y < std::min(fb.height(), ty * T + T); ++y)
+      for (int x = tx * T; x < std::min(fb.width(), tx * T + T); ++x) {
+        const glm::vec4 c = lin.load(x, y);
+        if (c.a > 0.0f) {
+          out.store(x, y, glm::vec4(shaders::encode_display(glm::vec3(c)), 1.0f));
+          wrote[i] = 1;
         }
-      if (wrote) fb.mark_touched(1u, tx, ty);
-    }
+      }
+  }, draw_profile::kResolve);
+  for (std::size_t i = 0; i < wrote.size(); ++i)
+    if (wrote[i]) fb.mark_touched(1u, static_cast<int>(i % static_cast<std::size_t>(tw)), static_cast<int>(i / static_cast<std::size_t>(tw)));
 }
 
 void write_stencil_png(const std::string& path, const Framebuffer& fb) {
@@ -145,9 +152,9 @@ void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, con
   const auto start = std::chrono::steady_clock::now();
   begin_frame(fb, o);
   const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-  fb.clear_color(0, o.clear_color);
-  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
-  fb.clear_depth(1.0f);
+  p.clear_color(fb, 0, o.clear_color);
+  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
+  p.clear_depth(fb, 1.0f);
   DrawState st;
   st.depth.test = true;
   st.raster.cull = CullMode::Back;

@@ -89,8 +89,9 @@ inline void begin_frame(Framebuffer& fb, const FrameOptions& o) { fb.set_clear_t
 Framebuffer make_frame_buffer(int width, int height);
 
 // Target 2 (linear radiance) -> target 0 (display encoding) where target 2's alpha is
-// non-zero; the clear colour stays elsewhere. A blit with a conversion, like glBlitFramebuffer.
-void resolve_display(Framebuffer& fb, const FrameOptions& o);
+// non-zero; the clear colour stays elsewhere. A blit with a conversion, like glBlitFramebuffer,
+// spread over the pipeline's threads (the same bytes for any thread count).
+void resolve_display(Pipeline& p, Framebuffer& fb, const FrameOptions& o);
 
 // The stencil buffer as a picture (report fig. 2.6): green where 0, red where non-zero.
 void write_stencil_png(const std::string& path, const Framebuffer& fb);

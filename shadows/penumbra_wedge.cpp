@@ -304,7 +304,7 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
   // extruded only to where they leave the scene's box (umbra_setup). When the eye (with its near
   // plane) is provably outside every volume the same count is taken z-pass, which needs no caps
   // and whose quad fragments behind the scene fail the early depth test.
-  f.clear_color(1, glm::vec4(1.0f));
+  p.clear_color(f, 1, glm::vec4(1.0f));
   std::vector<ObjectExtent> extents;
   bool zpass = !force_zfail_;
   box_lo_ = glm::vec3(3.0e38f);
@@ -476,10 +476,10 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
 
   auto t0 = Clock::now();
   const bool scaled = cfg.visibility_scale < 1.0f;
-  fb.clear_color(0, o.clear_color);
-  if (scaled) fb.clear_color(1, glm::vec4(1.0f));   // else umbra_pass clears it
-  fb.clear_color(2, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
+  p.clear_color(fb, 0, o.clear_color);
+  if (scaled) p.clear_color(fb, 1, glm::vec4(1.0f));   // else umbra_pass clears it
+  p.clear_color(fb, 2, glm::vec4(0.0f));
+  p.clear_depth(fb, 1.0f);
   depth_prepass(p, fb, s, cam);
   Framebuffer* vf = &fb;
   if (scaled) {
@@ -487,7 +487,7 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
     const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
     if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
     vis_fb_.set_clear_touched_only(o.clear_touched_only);
-    vis_fb_.clear_depth(1.0f);
+    p.clear_depth(vis_fb_, 1.0f);
     depth_prepass(p, vis_fb_, s, cam);
     vf = &vis_fb_;
   }
@@ -530,7 +530,7 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
     fs.albedo = obj.albedo;
     p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, fs);
   }
-  resolve_display(fb, o);
+  resolve_display(p, fb, o);
   t.ms.emplace_back("lit", ms_since(t0));
 }
 

@@ -89,7 +89,7 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     depth_fb_ = Framebuffer(d);
   }
   depth_fb_.set_clear_touched_only(clear_touched_only_);
-  depth_fb_.clear_depth(1.0f);
+  p.clear_depth(depth_fb_, 1.0f);
   DrawState st;
   st.depth.test = true;
   st.raster.cull = CullMode::None;   // open casters and the light inside a mesh stay correct
@@ -147,7 +147,7 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   std::vector<Texture2D> faces;
   for (int f = 0; f < 6; ++f) {
     const glm::mat4 view = glm::lookAt(s.light.position, s.light.position + axes[f], ups[f]);
-    depth_fb_.clear_depth(1.0f);
+    p.clear_depth(depth_fb_, 1.0f);
     for (const auto& obj : s.objects) {
       if (!obj.casts_shadow) continue;
       p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{proj * view * obj.model}, shaders::DepthOnlyFS{});
@@ -183,9 +183,9 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
   if (used_cube_) {
     t0 = Clock::now();
     const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-    fb.clear_color(0, o.clear_color);
-    if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
-    fb.clear_depth(1.0f);
+    p.clear_color(fb, 0, o.clear_color);
+    if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
+    p.clear_depth(fb, 1.0f);
     DrawState st;
     st.depth.test = true;
     st.raster.cull = CullMode::Back;
@@ -203,9 +203,9 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
 
   t0 = Clock::now();
   const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-  fb.clear_color(0, o.clear_color);
-  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
-  fb.clear_depth(1.0f);
+  p.clear_color(fb, 0, o.clear_color);
+  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
+  p.clear_depth(fb, 1.0f);
   const glm::vec3 lc = s.light.color * s.light.intensity;
   const bool lfr = cfg.light_facing_rejection;
   switch (cfg.filter) {

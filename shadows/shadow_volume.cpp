@@ -126,7 +126,7 @@ void ShadowVolumeTechnique::depth_prepass(Pipeline& p, Framebuffer& fb, const Pr
 
 void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
                                             const CameraMatrices& cam, const ShadowVolumeSettings& cfg) {
-  fb.clear_stencil(0);
+  p.clear_stencil(fb, 0);
   DrawState st;
   st.depth.test = true;
   st.depth.write = false;
@@ -183,10 +183,10 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   begin_frame(fb, o);
   const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
   auto t0 = Clock::now();
-  fb.clear_color(0, o.clear_color);
-  if (fb.has_color(1)) fb.clear_color(1, glm::vec4(1.0f));
-  fb.clear_color(2, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
+  p.clear_color(fb, 0, o.clear_color);
+  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
+  p.clear_color(fb, 2, glm::vec4(0.0f));
+  p.clear_depth(fb, 1.0f);
   depth_prepass(p, fb, s, cam);
   t.ms.emplace_back("depth_prepass", ms_since(t0));
 
@@ -217,7 +217,7 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   }
   t.ms.emplace_back("volumes", volumes_ms);
   t0 = Clock::now();
-  resolve_display(fb, o);
+  resolve_display(p, fb, o);
   t.ms.emplace_back("lit", lit_ms + ms_since(t0));
 }
 

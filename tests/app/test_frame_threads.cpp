@@ -1,0 +1,55 @@
+// Whole frames for any thread count (design contract 1), including what runs outside the draws
+// on the pipeline's threads (clears, the display resolve): for every algorithm, two frames in a
+// row (the second one with touched-only clears over the first) give the same colour target 0,
+// visibility target 1, depth and stencil bytes at 1, 2, 3 and 8 threads.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+
+#include "app/render_algo.h"
+#include "scene/scene.h"
+#include "shadows/frame.h"
+
+using namespace penumbra;
+
+namespace {
+
+void expect_same(const Framebuffer& a, const Framebuffer& b, const std::string& what) {
+  EXPECT_TRUE(a.color(0).rgba8() == b.color(0).rgba8()) << what << ": colour differs";
+  const auto& x = a.color(1).floats();
+  const auto& y = b.color(1).floats();
+  ASSERT_EQ(x.size(), y.size());
+  EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)), 0) << what << ": visibility differs";
+  EXPECT_TRUE(a.depth_data() == b.depth_data()) << what << ": depth differs";
+  EXPECT_TRUE(a.stencil_data() == b.stencil_data()) << what << ": stencil differs";
+}
+
+}  // namespace
+
+TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountOverTwoFrames) {
+  const scene::Scene sc = scene::make_default_scene();
+  scene::Scene side = sc;   // frame 1 touches tiles that are sky in frame 2
+  side.camera.eye = glm::vec3(-6.0f, 0.8f, 1.0f);
+  const shadows::PreparedScene p1 = shadows::prepare(side), p2 = shadows::prepare(sc);
+  shadows::FrameOptions fo;
+  fo.width = 200;   // partial 64x64 tiles on two sides; 4 x 3 tiles, not square
+  fo.height = 150;
+  for (const std::string& algo : app::algorithm_names()) {
+    app::AlgoArgs a;
+    a.algo = algo;
+    a.shadow_res = 512;
+    a.samples = 4;
+    auto render = [&](int threads) {
+      Pipeline p(PipelineOptions{.threads = threads});
+      Framebuffer fb = shadows::make_frame_buffer(fo.width, fo.height);
+      shadows::PassTimes t;
+      app::FrameStats st;
+      app::render_algorithm(p, fb, p1, side, a, fo, t, st);
+      app::render_algorithm(p, fb, p2, sc, a, fo, t, st);
+      return fb;
+    };
+    const Framebuffer ref = render(1);
+    for (int threads : {2, 3, 8}) expect_same(ref, render(threads), algo + " at " + std::to_string(threads) + " threads");
+  }
+}
