@@ -1094,9 +1094,13 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   if (rec) rec->clear();
   namespace prof = draw_profile;
   struct ProfTotal {
-    std::uint64_t t0 = prof::now_ns();
+    std::uint64_t t0 = prof::now_ns(), c0 = prof::mark_cpu();
     ~ProfTotal() {
-      if constexpr (prof::kEnabled) { prof::lap(prof::kTotal, t0); prof::totals().draws.fetch_add(1); }
+      if constexpr (prof::kEnabled) {
+        prof::lap(prof::kTotal, t0);
+        prof::totals().cpu[prof::kTotal].fetch_add(prof::cpu_ns() - c0);
+        prof::totals().draws.fetch_add(1);
+      }
     }
   } prof_total;
   if constexpr (prof::kEnabled) prof::totals().threads.store(pool_->size());
@@ -1157,7 +1161,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     const std::size_t nvchunks = (ids.size() + kChunk - 1) / kChunk;
     prof::Tasks vtasks(nvchunks);
     pool_->parallel_for(nvchunks, [&](std::size_t c, int) {
-      struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kVertex, t); k.record(i, t); } } busy{vtasks, c, prof::now_ns()};
+      const prof::TaskTimer busy(prof::kVertex, vtasks, c);
       const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
       for (std::size_t j = c * kChunk; j < end; ++j) {
         const VOut o = vs(mesh.vertices[ids[j]]);
@@ -1211,7 +1215,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   }
   prof::Tasks ftasks(nchunks);
   pool_->parallel_for(nchunks, [&](std::size_t c, int) {
-    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kFrontEnd, t); k.record(i, t); } } busy{ftasks, c, prof::now_ns()};
+    const prof::TaskTimer busy(prof::kFrontEnd, ftasks, c);
     auto& out = chunks[c];
     const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
     [[maybe_unused]] std::optional<Emitter<Prim>> emitter;
@@ -1365,7 +1369,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     for (std::size_t i = 0; i < rtasks.d.size(); ++i) { rtasks.key[i] = work[i / per_tile] * per_tile + i % per_tile; rtasks.cost[i] = tile_cost_[work[i / per_tile]]; }
   }
   pool_->parallel_for(work.size() * per_tile, [&](std::size_t wi, int worker) {
-    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kRaster, t); k.record(i, t); } } busy{rtasks, wi, prof::now_ns()};
+    const prof::TaskTimer busy(prof::kRaster, rtasks, wi);
     const std::uint32_t ti = work[wi / per_tile];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
     const int sub = kTileSize / split, sx = static_cast<int>(wi % per_tile) % split, sy = static_cast<int>(wi % per_tile) / split;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 #include <algorithm>
 
@@ -48,6 +49,16 @@ struct Totals {
   // Wall time of the parallel_for calls of the phases outside draws (clears, resolves), whose
   // serial bookkeeping around them stays serial in the 2-thread frame estimate.
   std::atomic<std::uint64_t> par_wall[kPhases] = {};
+  // CPU time of the whole process (all threads) during each phase, CLOCK_PROCESS_CPUTIME_ID:
+  // on a shared machine a phase's wall time also counts the time its threads waited for a
+  // core, its CPU time does not. CPU at 2 threads over CPU at 1 thread is the work the split
+  // adds (contention, hand-out); wall * threads over CPU is the time lost to waiting.
+  std::atomic<std::uint64_t> cpu[kPhases] = {};
+  std::atomic<std::uint64_t> cpu_mark{0};
+  // Per parallel phase, the sum of its tasks' thread CPU times (CLOCK_THREAD_CPUTIME_ID): the
+  // tasks' own work without the time they were preempted. task_cpu at 2 threads over task_cpu
+  // at 1 thread is what running two at once costs each task (shared caches, memory bandwidth).
+  std::atomic<std::uint64_t> task_cpu[kPhases] = {};
   std::atomic<int> threads{1};
   ~Totals() {
     if (!kEnabled || draws.load() == 0) return;
@@ -59,7 +70,9 @@ struct Totals {
       // Draw phases in % of all draws, frame phases in % of all frames.
       const double of = p > kTotal && wall[kFrame].load() > 0 ? static_cast<double>(wall[kFrame].load()) : total;
       std::fprintf(stderr, "  %-32s wall %9.2f ms (%5.1f%%)", kNames[p], w, 100.0 * w * 1e6 / of);
-      if (b > 0) std::fprintf(stderr, "  busy %9.2f ms  idle %5.1f%%", b, 100.0 * (1.0 - b / (w * threads.load())));
+      std::fprintf(stderr, "  cpu %9.2f ms", static_cast<double>(cpu[p].load()) * 1e-6);
+      if (b > 0) std::fprintf(stderr, "  busy %9.2f ms  idle %5.1f%%  task cpu %9.2f ms", b, 100.0 * (1.0 - b / (w * threads.load())),
+                              static_cast<double>(task_cpu[p].load()) * 1e-6);
       if (sim2[p].load() > 0)
         std::fprintf(stderr, "  2-thread sim %8.2f ms (rows %8.2f, cost order %8.2f, ideal %8.2f)",
                      static_cast<double>(sim2[p].load()) * 1e-6, static_cast<double>(sim2_rows[p].load()) * 1e-6,
@@ -82,6 +95,8 @@ struct Totals {
     std::fprintf(stderr, "frame profile: %llu frames; per frame: whole %.3f ms, draws %.3f, clears %.3f, resolve %.3f, "
                  "other %.3f ms\n", static_cast<unsigned long long>(nf), ms(frame), ms(wall[kTotal].load()),
                  ms(wall[kClear].load()), ms(wall[kResolve].load()), frame > inside ? ms(frame - inside) : 0.0);
+    std::fprintf(stderr, "  cpu per frame %.3f ms (%.2f threads busy on average)\n", ms(cpu[kFrame].load()),
+                 static_cast<double>(cpu[kFrame].load()) / static_cast<double>(std::max<std::uint64_t>(frame, 1)));
     std::fprintf(stderr, "  2-thread estimate (from a 1-thread run) %.3f ms per frame: %.2fx\n",
                  ms(static_cast<std::uint64_t>(std::max<std::int64_t>(est, 1))),
                  static_cast<double>(frame) / static_cast<double>(std::max<std::int64_t>(est, 1)));
@@ -102,26 +117,62 @@ inline std::uint64_t now_ns() {
     return 0;
 }
 
-// Adds the wall time since `since` to phase p and returns now.
+inline std::uint64_t cpu_ns() {
+  if constexpr (kEnabled) {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000u + static_cast<std::uint64_t>(ts.tv_nsec);
+  } else {
+    return 0;
+  }
+}
+
+// The start of a draw's chain of laps: the CPU time the first lap counts from; returns it.
+inline std::uint64_t mark_cpu() {
+  if constexpr (!kEnabled) return 0;
+  const std::uint64_t c = cpu_ns();
+  totals().cpu_mark.store(c, std::memory_order_relaxed);
+  return c;
+}
+
+// Adds the wall time since `since` to phase p and returns now; the process CPU time since the
+// previous lap (or mark_cpu) goes to p too. kTotal only takes the wall time (ProfTotal in
+// Pipeline::draw adds its CPU time).
 inline std::uint64_t lap(Phase p, std::uint64_t since) {
   if constexpr (!kEnabled) return 0;
   const std::uint64_t t = now_ns();
   totals().wall[p].fetch_add(t - since, std::memory_order_relaxed);
+  if (p != kTotal) {
+    const std::uint64_t c = cpu_ns();
+    totals().cpu[p].fetch_add(c - totals().cpu_mark.exchange(c, std::memory_order_relaxed), std::memory_order_relaxed);
+  }
   return t;
+}
+
+inline std::uint64_t thread_cpu_ns() {
+  if constexpr (kEnabled) {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000u + static_cast<std::uint64_t>(ts.tv_nsec);
+  } else {
+    return 0;
+  }
 }
 
 inline void add_busy(Phase p, std::uint64_t since) {
   if constexpr (kEnabled) totals().busy[p].fetch_add(now_ns() - since, std::memory_order_relaxed);
 }
 
+
 // Adds the wall time of a scope to phase p (clears, resolves, frames).
 struct Scope {
   Phase p;
-  std::uint64_t t0 = now_ns();
+  std::uint64_t t0 = now_ns(), c0 = cpu_ns();
   explicit Scope(Phase phase) : p(phase) {}
   ~Scope() {
     if constexpr (kEnabled) {
-      lap(p, t0);
+      totals().wall[p].fetch_add(now_ns() - t0, std::memory_order_relaxed);
+      totals().cpu[p].fetch_add(cpu_ns() - c0, std::memory_order_relaxed);
       if (p == kFrame) totals().frames.fetch_add(1, std::memory_order_relaxed);
     }
   }
@@ -161,6 +212,26 @@ struct Tasks {
       totals().sim2_cost[p].fetch_add(schedule(rows));
     }
   }
+};
+
+// One task of a parallel phase, timed from construction to destruction: its wall time goes to
+// busy[p] and to the phase's Tasks (for the 2-thread schedules), its thread CPU time to
+// task_cpu[p].
+struct TaskTimer {
+  Phase p;
+  Tasks& tasks;
+  std::size_t i;
+  std::uint64_t t = now_ns(), c = thread_cpu_ns();
+  TaskTimer(Phase phase, Tasks& k, std::size_t index) : p(phase), tasks(k), i(index) {}
+  ~TaskTimer() {
+    if constexpr (kEnabled) {
+      add_busy(p, t);
+      tasks.record(i, t);
+      totals().task_cpu[p].fetch_add(thread_cpu_ns() - c, std::memory_order_relaxed);
+    }
+  }
+  TaskTimer(const TaskTimer&) = delete;
+  TaskTimer& operator=(const TaskTimer&) = delete;
 };
 
 }  // namespace penumbra::draw_profile

@@ -52,9 +52,8 @@ void Pipeline::parallel_for(std::size_t n, const std::function<void(std::size_t)
   prof::Tasks tasks(n);
   const std::uint64_t t0 = prof::now_ns();
   pool_->parallel_for(n, [&](std::size_t i, int) {
-    const std::uint64_t t = prof::now_ns();
+    const prof::TaskTimer busy(profile_as, tasks, i);
     f(i);
-    if constexpr (prof::kEnabled) { prof::add_busy(profile_as, t); tasks.record(i, t); }
   });
   if constexpr (prof::kEnabled) {
     prof::totals().par_wall[profile_as].fetch_add(prof::now_ns() - t0, std::memory_order_relaxed);
