@@ -21,6 +21,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -315,6 +316,18 @@ class Pipeline {
   void set_threads(int threads);
   const PipelineOptions& options() const { return options_; }
   void set_options(const PipelineOptions& o);
+
+  // Frame work outside draws that splits into disjoint pieces (clears, the display resolve of
+  // shadows::resolve_display): f(i) for every i in [0, n) on this pipeline's threads; the
+  // caller's result must not depend on which thread runs which i. At 1920x1080 the clears and
+  // the resolve were 9 % of a 1-thread sv-zpass frame and serial (bench/RESULTS.md, thread
+  // scaling outside the draw). `profile_as`: the draw_profile phase its tasks are counted in.
+  void parallel_for(std::size_t n, const std::function<void(std::size_t)>& f, draw_profile::Phase profile_as);
+  // glClear as a command of the context: Framebuffer::clear_* with the rows spread over the
+  // pipeline's threads; the same bytes, and the same touched-tile bookkeeping.
+  void clear_color(Framebuffer& fb, int target, glm::vec4 c, const DrawState* state = nullptr);
+  void clear_depth(Framebuffer& fb, float d, const DrawState* state = nullptr);
+  void clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state = nullptr);
 
   // Attach a record (or nullptr): each following draw replaces its contents with what that
   // draw produced. Recording runs the front end in one chunk; the image is unchanged.
@@ -1108,9 +1121,13 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   if (rec) rec->clear();
   namespace prof = draw_profile;
   struct ProfTotal {
-    std::uint64_t t0 = prof::now_ns();
+    std::uint64_t t0 = prof::now_ns(), c0 = prof::mark_cpu();
     ~ProfTotal() {
-      if constexpr (prof::kEnabled) { prof::lap(prof::kTotal, t0); prof::totals().draws.fetch_add(1); }
+      if constexpr (prof::kEnabled) {
+        prof::lap(prof::kTotal, t0);
+        prof::totals().cpu[prof::kTotal].fetch_add(prof::cpu_ns() - c0);
+        prof::totals().draws.fetch_add(1);
+      }
     }
   } prof_total;
   if constexpr (prof::kEnabled) prof::totals().threads.store(pool_->size());
@@ -1171,7 +1188,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     const std::size_t nvchunks = (ids.size() + kChunk - 1) / kChunk;
     prof::Tasks vtasks(nvchunks);
     pool_->parallel_for(nvchunks, [&](std::size_t c, int) {
-      struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kVertex, t); k.record(i, t); } } busy{vtasks, c, prof::now_ns()};
+      const prof::TaskTimer busy(prof::kVertex, vtasks, c);
       const std::size_t end = std::min(ids.size(), (c + 1) * kChunk);
       for (std::size_t j = c * kChunk; j < end; ++j) {
         const VOut o = vs(mesh.vertices[ids[j]]);
@@ -1225,7 +1242,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   }
   prof::Tasks ftasks(nchunks);
   pool_->parallel_for(nchunks, [&](std::size_t c, int) {
-    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kFrontEnd, t); k.record(i, t); } } busy{ftasks, c, prof::now_ns()};
+    const prof::TaskTimer busy(prof::kFrontEnd, ftasks, c);
     auto& out = chunks[c];
     const std::size_t end = std::min(prims.size(), (c + 1) * kPrimChunk);
     [[maybe_unused]] std::optional<Emitter<Prim>> emitter;
@@ -1379,7 +1396,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     for (std::size_t i = 0; i < rtasks.d.size(); ++i) { rtasks.key[i] = work[i / per_tile] * per_tile + i % per_tile; rtasks.cost[i] = tile_cost_[work[i / per_tile]]; }
   }
   pool_->parallel_for(work.size() * per_tile, [&](std::size_t wi, int worker) {
-    struct Busy { prof::Tasks& k; std::size_t i; std::uint64_t t; ~Busy() { prof::add_busy(prof::kRaster, t); k.record(i, t); } } busy{rtasks, wi, prof::now_ns()};
+    const prof::TaskTimer busy(prof::kRaster, rtasks, wi);
     const std::uint32_t ti = work[wi / per_tile];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
     const int sub = kTileSize / split, sx = static_cast<int>(wi % per_tile) % split, sy = static_cast<int>(wi % per_tile) / split;
