@@ -54,6 +54,8 @@
 
 namespace penumbra {
 
+class Texture2D;   // pipeline/texture.h (Pipeline::copy_depth)
+
 inline constexpr int kTileSize = 64;
 
 template <class Vertex>
@@ -327,6 +329,9 @@ class Pipeline {
   // pipeline's threads; the same bytes, and the same touched-tile bookkeeping.
   void clear_color(Framebuffer& fb, int target, glm::vec4 c, const DrawState* state = nullptr);
   void clear_depth(Framebuffer& fb, float d, const DrawState* state = nullptr);
+  // Texture2D::copy_depth on the pipeline's threads (the shadow map's "render to depth
+  // texture" step; a 2048^2 map is 16 MiB).
+  void copy_depth(Texture2D& texture, const Framebuffer& fb);
   void clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state = nullptr);
 
   // Attach a record (or nullptr): each following draw replaces its contents with what that

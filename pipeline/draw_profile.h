@@ -28,12 +28,13 @@ inline constexpr bool kEnabled = PENUMBRA_DRAW_PROFILE != 0;
 // of shadows::resolve_display, and whole bench frames (app/bench_command.cpp); what a frame
 // spends outside these is the techniques' own CPU work (volume extrusion, wedge set-up, copies).
 enum Phase : int { kAssembly, kSlots, kVertex, kFrontEnd, kBinning, kWorkList, kRaster, kTotal,
-                   kClear, kResolve, kFrame, kPhases };
+                   kClear, kResolve, kCopy, kFrame, kPhases };
 inline constexpr const char* kNames[kPhases] = {"assembly+validation (serial)", "vertex slots (serial)",
                                                 "vertex stage (parallel)", "gs/clip/setup (parallel)",
                                                 "binning (serial)", "work list+touch+hiz (serial)",
                                                 "raster tiles (parallel)", "whole draw",
-                                                "clears", "resolve_display", "whole frame (bench)"};
+                                                "clears", "resolve_display", "texture copies",
+                                                "whole frame (bench)"};
 
 struct Totals {
   std::atomic<std::uint64_t> wall[kPhases] = {};
@@ -86,15 +87,16 @@ struct Totals {
     // list schedule (sim2); everything else stays serial.
     auto ms = [&](std::uint64_t ns) { return static_cast<double>(ns) * 1e-6 / static_cast<double>(nf); };
     const std::uint64_t frame = wall[kFrame].load();
-    const std::uint64_t inside = wall[kTotal].load() + wall[kClear].load() + wall[kResolve].load();
+    const std::uint64_t inside = wall[kTotal].load() + wall[kClear].load() + wall[kResolve].load() + wall[kCopy].load();
     std::int64_t est = static_cast<std::int64_t>(frame);
-    for (const Phase p : {kVertex, kFrontEnd, kRaster, kClear, kResolve})
+    for (const Phase p : {kVertex, kFrontEnd, kRaster, kClear, kResolve, kCopy})
       if (sim2[p].load() > 0)
         est -= static_cast<std::int64_t>(par_wall[p].load() > 0 ? par_wall[p].load() : wall[p].load()) -
                static_cast<std::int64_t>(sim2[p].load());
     std::fprintf(stderr, "frame profile: %llu frames; per frame: whole %.3f ms, draws %.3f, clears %.3f, resolve %.3f, "
-                 "other %.3f ms\n", static_cast<unsigned long long>(nf), ms(frame), ms(wall[kTotal].load()),
-                 ms(wall[kClear].load()), ms(wall[kResolve].load()), frame > inside ? ms(frame - inside) : 0.0);
+                 "copies %.3f, other %.3f ms\n", static_cast<unsigned long long>(nf), ms(frame), ms(wall[kTotal].load()),
+                 ms(wall[kClear].load()), ms(wall[kResolve].load()), ms(wall[kCopy].load()),
+                 frame > inside ? ms(frame - inside) : 0.0);
     std::fprintf(stderr, "  cpu per frame %.3f ms (%.2f threads busy on average)\n", ms(cpu[kFrame].load()),
                  static_cast<double>(cpu[kFrame].load()) / static_cast<double>(std::max<std::uint64_t>(frame, 1)));
     std::fprintf(stderr, "  2-thread estimate (from a 1-thread run) %.3f ms per frame: %.2fx\n",

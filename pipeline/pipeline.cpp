@@ -1,6 +1,7 @@
 // The non-template parts of Pipeline: construction, threads, statistics, frame work outside
-// draws (clears, parallel_for).
+// draws (clears, parallel_for, the depth-to-texture copy).
 #include "pipeline/draw.h"
+#include "pipeline/texture.h"
 
 namespace penumbra {
 
@@ -62,8 +63,8 @@ void Pipeline::parallel_for(std::size_t n, const std::function<void(std::size_t)
 }
 
 namespace {
-ParallelFor runner(Pipeline& p) {
-  return [&p](std::size_t n, const std::function<void(std::size_t)>& f) { p.parallel_for(n, f, draw_profile::kClear); };
+ParallelFor runner(Pipeline& p, draw_profile::Phase phase = draw_profile::kClear) {
+  return [&p, phase](std::size_t n, const std::function<void(std::size_t)>& f) { p.parallel_for(n, f, phase); };
 }
 }  // namespace
 
@@ -80,6 +81,11 @@ void Pipeline::clear_depth(Framebuffer& fb, float d, const DrawState* state) {
 void Pipeline::clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state) {
   const ParallelFor par = runner(*this);
   fb.clear_stencil(s, state, &par);
+}
+
+void Pipeline::copy_depth(Texture2D& texture, const Framebuffer& fb) {
+  const ParallelFor par = runner(*this, draw_profile::kCopy);
+  texture.copy_depth(fb, &par);
 }
 
 }  // namespace penumbra

@@ -1,6 +1,7 @@
 // Texture storage, format conversion and the cube-map face rule.
 #include "pipeline/texture.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cfloat>
 #include <cmath>
@@ -92,7 +93,7 @@ Texture2D Texture2D::from_depth(const Framebuffer& fb) {
   return tex;
 }
 
-void Texture2D::copy_depth(const Framebuffer& fb) {
+void Texture2D::copy_depth(const Framebuffer& fb, const ParallelFor* par) {
   if (!fb.has_depth())
     throw std::invalid_argument("Texture2D::from_depth: the " + std::to_string(fb.width()) + "x" +
                                 std::to_string(fb.height()) + " framebuffer has no depth buffer");
@@ -102,7 +103,17 @@ void Texture2D::copy_depth(const Framebuffer& fb) {
   // buffer is finite and in [0, 1] by contract 3 (clears clamp, fragments pass
   // finalize_depth), so no texel needs sanitizing; Debug builds check that nobody broke it.
   const std::vector<float>& src = fb.depth_data();
-  std::memcpy(data_.data(), src.data(), src.size() * sizeof(float));
+  // Bands of 64 rows (a 2048-wide map: 512 KiB each, 32 bands), disjoint, so any order and
+  // any thread copies the same bytes.
+  constexpr std::size_t kBandRows = 64;
+  const std::size_t W = static_cast<std::size_t>(width_), H = static_cast<std::size_t>(height_);
+  const std::size_t bands = (H + kBandRows - 1) / kBandRows;
+  auto band = [&](std::size_t b) {
+    const std::size_t y0 = b * kBandRows, rows = std::min(kBandRows, H - y0);
+    std::memcpy(data_.data() + y0 * W, src.data() + y0 * W, rows * W * sizeof(float));
+  };
+  if (par && bands > 1) (*par)(bands, band);
+  else for (std::size_t b = 0; b < bands; ++b) band(b);
 #ifndef NDEBUG
   for (const float d : src) assert(std::isfinite(d) && "contract 3: the depth buffer holds no NaN or Inf");
 #endif

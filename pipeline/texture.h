@@ -63,8 +63,9 @@ class Texture2D {
   // texture" step). Throws std::invalid_argument when the framebuffer has no depth buffer.
   static Texture2D from_depth(const Framebuffer& fb);
   // The same into this texture, reusing its storage when the size already matches (a shadow
-  // map re-rendered every frame allocates once).
-  void copy_depth(const Framebuffer& fb);
+  // map re-rendered every frame allocates once). With `par` (Pipeline::copy_depth passes
+  // one) bands of rows are copied on the pipeline's threads: the same bytes.
+  void copy_depth(const Framebuffer& fb, const ParallelFor* par = nullptr);
   // A copy of a colour target in the matching format (RGBA8, RGBA32F or R32F).
   static Texture2D from_color(const ColorTarget& target);
 

@@ -104,7 +104,7 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     }
     p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
   }
-  map_.copy_depth(depth_fb_);
+  p.copy_depth(map_, depth_fb_);
 }
 
 bool ShadowMapTechnique::needs_cube(const scene::Light& l, const scene::Bounds& casters) {

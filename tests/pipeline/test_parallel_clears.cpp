@@ -1,15 +1,17 @@
 // Clears spread over the pipeline's threads (Pipeline::clear_color / clear_depth / clear_stencil,
 // Pipeline::parallel_for): the same bytes and the same touched-tile bookkeeping as the serial
 // Framebuffer::clear_* for 1, 2, 3 and 8 threads, under scissors, masks and touched-only clears
-// (design contract 1).
+// (design contract 1); and the depth-to-texture copy on the same threads (Pipeline::copy_depth).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstdint>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "pipeline/draw.h"
+#include "pipeline/texture.h"
 
 using namespace penumbra;
 
@@ -157,6 +159,32 @@ TEST(ParallelClears, ParallelForRunsEveryIndexOnceAndReturnsWhenDone) {
       std::vector<std::atomic<int>> hits(n);
       p.parallel_for(n, [&](std::size_t i) { hits[i].fetch_add(1); }, draw_profile::kClear);
       for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(hits[i].load(), 1) << i;
+    }
+  }
+}
+
+// Pipeline::copy_depth copies bands of rows on the pipeline's threads: every texel equals the
+// depth buffer's, for heights that are and are not multiples of the band, at any thread count
+// (a band dropped or shifted fails here).
+TEST(ParallelClears, DepthToTextureCopyOnThreadsEqualsTheBuffer) {
+  for (const auto& [w, h] : {std::pair{2048, 64 * 5 + 17}, std::pair{333, 211}, std::pair{64, 64}, std::pair{7, 1}}) {
+    FramebufferDesc d;
+    d.width = w;
+    d.height = h;
+    d.color = {};
+    Framebuffer fb(d);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) fb.depth(x, y) = static_cast<float>((x * 7 + y * 13) % 1021) / 1021.0f;
+    for (int threads : {1, 2, 3, 8}) {
+      Pipeline p(PipelineOptions{.threads = threads});
+      Texture2D t(TextureFormat::Depth32F, 1, 1);
+      p.copy_depth(t, fb);
+      ASSERT_EQ(t.width(), w);
+      ASSERT_EQ(t.height(), h);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          ASSERT_EQ(t.fetch(x, y).x, fb.depth(x, y)) << w << "x" << h << " texel " << x << "," << y << ", " << threads << " threads";
+      EXPECT_EQ(std::memcmp(t.data(), Texture2D::from_depth(fb).data(), static_cast<std::size_t>(w) * h * sizeof(float)), 0);
     }
   }
 }
