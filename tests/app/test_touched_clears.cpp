@@ -3,26 +3,21 @@
 // clears, has the bytes of the same frame rendered with full clears; and the clears did skip tiles.
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <string>
 
 #include "app/render_algo.h"
 #include "scene/load.h"
 #include "scene/scene.h"
 #include "shadows/frame.h"
+#include "tests/support/frame_bytes.h"
 
 using namespace penumbra;
 
 namespace {
 
+// Colour 0, visibility (colour 1), depth and stencil, byte for byte.
 void expect_same(const Framebuffer& a, const Framebuffer& b, const std::string& what) {
-  EXPECT_TRUE(a.color(0).rgba8() == b.color(0).rgba8()) << what << ": colour differs";
-  const auto& x = a.color(1).floats();
-  const auto& y = b.color(1).floats();
-  ASSERT_EQ(x.size(), y.size());
-  EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(float)), 0) << what << ": visibility differs";
-  EXPECT_TRUE(a.depth_data() == b.depth_data()) << what << ": depth differs";
-  EXPECT_TRUE(a.stencil_data() == b.stencil_data()) << what << ": stencil differs";
+  EXPECT_TRUE(testing_support::same_bytes(testing_support::FrameBytes::of(a), testing_support::FrameBytes::of(b))) << what;
 }
 
 }  // namespace
