@@ -120,20 +120,29 @@ TEST(ClearTouchedOnly, FramesMatchWholeClearsUnderDrawsScissorsMasksAndPokes) {
   EXPECT_GT(saved, static_cast<std::uint64_t>(ntiles) * 20);   // the corner frames clear a few tiles
 }
 
+namespace {
+
+// One depth-only triangle inside tile (0, 0) (pixels 10..40 of a 256 x 128 buffer), colour
+// writes masked off, so the draw marks only the depth and stencil of that tile.
+void draw_in_tile_00(Pipeline& p, Framebuffer& fb) {
+  DrawState st;
+  st.depth.test = true;
+  st.color_mask = {ColorMask::none(), ColorMask::none(), ColorMask::none(), ColorMask::none()};
+  const std::vector<Vtx> v = {{{-0.9f, -0.8f, 0.0f, 1.0f}}, {{-0.7f, -0.8f, 0.0f, 1.0f}}, {{-0.8f, -0.4f, 0.0f, 1.0f}}};
+  MeshView<Vtx> m;
+  m.vertices = v;
+  p.draw(fb, st, m, VS{}, MrtFS{});
+}
+
+}  // namespace
+
 TEST(ClearTouchedOnly, ClearsOnlyTheTilesADrawTouched) {
   Framebuffer fb = make(256, 128);   // 4 x 2 tiles
   fb.set_clear_touched_only(true);
   fb.clear_depth(1.0f);
   EXPECT_EQ(fb.tiles_cleared(), 8u);   // first clear: whole
-  DrawState st;
-  st.depth.test = true;
-  st.color_mask = {ColorMask::none(), ColorMask::none(), ColorMask::none(), ColorMask::none()};
-  // One triangle inside tile (0, 0): pixels 10..40.
-  const std::vector<Vtx> v = {{{-0.9f, -0.8f, 0.0f, 1.0f}}, {{-0.7f, -0.8f, 0.0f, 1.0f}}, {{-0.8f, -0.4f, 0.0f, 1.0f}}};
-  MeshView<Vtx> m;
-  m.vertices = v;
   Pipeline p(PipelineOptions{.threads = 1});
-  p.draw(fb, st, m, VS{}, MrtFS{});
+  draw_in_tile_00(p, fb);
   EXPECT_LT(fb.depth(20, 20), 1.0f);
   fb.clear_depth(1.0f);
   EXPECT_EQ(fb.tiles_cleared(), 9u);   // only tile (0, 0)
@@ -146,7 +155,7 @@ TEST(ClearTouchedOnly, ClearsOnlyTheTilesADrawTouched) {
   // Colour target 0 was masked off: the draw did not mark it.
   fb.clear_color(0, glm::vec4(0.0f));
   const std::uint64_t c = fb.tiles_cleared();
-  p.draw(fb, st, m, VS{}, MrtFS{});
+  draw_in_tile_00(p, fb);
   fb.clear_color(0, glm::vec4(0.0f));
   EXPECT_EQ(fb.tiles_cleared(), c);
 }
@@ -155,26 +164,20 @@ TEST(ClearTouchedOnly, ClearsOnlyTheTilesADrawTouched) {
 // frames (the bench alternates) still clears only what was touched, and never too little.
 TEST(ClearTouchedOnly, SwitchingOffAndOnKeepsWhatIsKnown) {
   Framebuffer fb = make(256, 128);   // 4 x 2 tiles
-  DrawState st;
-  st.depth.test = true;
-  st.color_mask = {ColorMask::none(), ColorMask::none(), ColorMask::none(), ColorMask::none()};
-  const std::vector<Vtx> v = {{{-0.9f, -0.8f, 0.0f, 1.0f}}, {{-0.7f, -0.8f, 0.0f, 1.0f}}, {{-0.8f, -0.4f, 0.0f, 1.0f}}};
-  MeshView<Vtx> m;
-  m.vertices = v;
   Pipeline p(PipelineOptions{.threads = 1});
   fb.clear_depth(1.0f);                // off: a whole clear, not counted
-  p.draw(fb, st, m, VS{}, MrtFS{});    // off: tile (0, 0) is still marked
+  draw_in_tile_00(p, fb);              // off: tile (0, 0) is still marked
   fb.set_clear_touched_only(true);
   fb.clear_depth(1.0f);
   EXPECT_EQ(fb.tiles_cleared(), 1u);   // only tile (0, 0)
   for (float d : fb.depth_data()) ASSERT_EQ(d, 1.0f);
   fb.set_clear_touched_only(false);
-  p.draw(fb, st, m, VS{}, MrtFS{});
+  draw_in_tile_00(p, fb);
   fb.clear_depth(1.0f);                // off: whole, and every tile known clean afterwards
   fb.set_clear_touched_only(true);
   fb.clear_depth(1.0f);
   EXPECT_EQ(fb.tiles_cleared(), 1u);   // nothing touched since the whole clear
-  p.draw(fb, st, m, VS{}, MrtFS{});
+  draw_in_tile_00(p, fb);
   fb.clear_depth(1.0f);
   EXPECT_EQ(fb.tiles_cleared(), 2u);
   for (float d : fb.depth_data()) ASSERT_EQ(d, 1.0f);
