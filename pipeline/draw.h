@@ -332,6 +332,8 @@ class Pipeline {
   // Texture2D::copy_depth on the pipeline's threads (the shadow map's "render to depth
   // texture" step; a 2048^2 map is 16 MiB).
   void copy_depth(Texture2D& texture, const Framebuffer& fb);
+  // Texture2D::copy_color on the pipeline's threads (a colour target read back as a texture).
+  void copy_color(Texture2D& texture, const ColorTarget& target);
   void clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state = nullptr);
 
   // Attach a record (or nullptr): each following draw replaces its contents with what that

@@ -88,4 +88,9 @@ void Pipeline::copy_depth(Texture2D& texture, const Framebuffer& fb) {
   texture.copy_depth(fb, &par);
 }
 
+void Pipeline::copy_color(Texture2D& texture, const ColorTarget& target) {
+  const ParallelFor par = runner(*this, draw_profile::kCopy);
+  texture.copy_color(target, &par);
+}
+
 }  // namespace penumbra

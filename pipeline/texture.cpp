@@ -121,14 +121,33 @@ void Texture2D::copy_depth(const Framebuffer& fb, const ParallelFor* par) {
 
 Texture2D Texture2D::from_color(const ColorTarget& target) {
   Texture2D tex(texture_format_of(target.format()), target.width(), target.height());
-  if (target.format() == ColorFormat::RGBA8) {
-    const std::vector<std::uint8_t>& src = target.rgba8();
-    for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = static_cast<float>(src[i]) * kInv255;
-  } else {
-    const std::vector<float>& src = target.floats();
-    for (std::size_t i = 0; i < src.size(); ++i) tex.data_[i] = sanitize(src[i]);
-  }
+  tex.copy_color(target);
   return tex;
+}
+
+void Texture2D::copy_color(const ColorTarget& target, const ParallelFor* par) {
+  const TextureFormat f = texture_format_of(target.format());
+  if (format_ != f || width_ != target.width() || height_ != target.height())
+    *this = Texture2D(f, target.width(), target.height());
+  // Bands of 64 rows, disjoint: any order and any thread convert the same bytes. RGBA8 is
+  // widened to [0, 1] floats; float targets are finite by contract 3, sanitized anyway so a
+  // texture never carries NaN into a sampler.
+  constexpr std::size_t kBandRows = 64;
+  const std::size_t row = static_cast<std::size_t>(width_) * static_cast<std::size_t>(channels_);
+  const std::size_t H = static_cast<std::size_t>(height_);
+  const std::size_t bands = (H + kBandRows - 1) / kBandRows;
+  auto band = [&](std::size_t b) {
+    const std::size_t i0 = b * kBandRows * row, i1 = std::min(H, (b + 1) * kBandRows) * row;
+    if (target.format() == ColorFormat::RGBA8) {
+      const std::uint8_t* src = target.rgba8().data();
+      for (std::size_t i = i0; i < i1; ++i) data_[i] = static_cast<float>(src[i]) * kInv255;
+    } else {
+      const float* src = target.floats().data();
+      for (std::size_t i = i0; i < i1; ++i) data_[i] = sanitize(src[i]);
+    }
+  };
+  if (par && bands > 1) (*par)(bands, band);
+  else for (std::size_t b = 0; b < bands; ++b) band(b);
 }
 
 TextureCube::TextureCube(TextureFormat format, int size) {

@@ -68,6 +68,9 @@ class Texture2D {
   void copy_depth(const Framebuffer& fb, const ParallelFor* par = nullptr);
   // A copy of a colour target in the matching format (RGBA8, RGBA32F or R32F).
   static Texture2D from_color(const ColorTarget& target);
+  // The same into this texture, reusing its storage when format and size already match (a
+  // visibility buffer read back every frame allocates once); `par` as for copy_depth.
+  void copy_color(const ColorTarget& target, const ParallelFor* par = nullptr);
 
  private:
   TextureFormat format_;

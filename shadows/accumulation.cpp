@@ -120,7 +120,7 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   t.ms.emplace_back("samples", ms_since(t0));
 
   t0 = Clock::now();
-  const Texture2D vis = Texture2D::from_color(fb.color(1));
+  p.copy_color(vis_, fb.color(1));
   DrawState lit;
   lit.depth.test = true;
   lit.depth.write = false;
@@ -130,7 +130,7 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   const glm::vec3 lc = s.light.color * s.light.intensity;
   for (const auto& obj : s.objects)
     p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix},
-           AccumulatedLitFS{&vis, light.centre, lc, obj.albedo, s.ambient});
+           AccumulatedLitFS{&vis_, light.centre, lc, obj.albedo, s.ambient});
   resolve_display(p, fb, o);
   t.ms.emplace_back("lit", ms_since(t0));
 }

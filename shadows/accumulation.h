@@ -39,6 +39,7 @@ class AccumulationTechnique {
  private:
   ShadowVolumeTechnique volumes_;
   ShadowMapTechnique maps_;
+  Texture2D vis_{TextureFormat::R32F, 1, 1};   // target 1 read back for the lit pass (storage kept)
 };
 
 }  // namespace penumbra::shadows

@@ -144,7 +144,8 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   st.raster.polygon_offset = true;
   st.raster.offset_factor = cfg.offset_factor;
   st.raster.offset_units = cfg.offset_units;
-  std::vector<Texture2D> faces;
+  // Each face is copied into the cube's existing storage on the pipeline's threads: no
+  // allocation per frame once the size is set (six 4 MiB faces at 1024^2).
   for (int f = 0; f < 6; ++f) {
     const glm::mat4 view = glm::lookAt(s.light.position, s.light.position + axes[f], ups[f]);
     p.clear_depth(depth_fb_, 1.0f);
@@ -152,9 +153,8 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
       if (!obj.casts_shadow) continue;
       p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{proj * view * obj.model}, shaders::DepthOnlyFS{});
     }
-    faces.push_back(Texture2D::from_depth(depth_fb_));
+    p.copy_depth(cube_.face(f), depth_fb_);
   }
-  cube_ = TextureCube(std::move(faces));
 }
 
 void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,

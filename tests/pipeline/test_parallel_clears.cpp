@@ -188,3 +188,38 @@ TEST(ParallelClears, DepthToTextureCopyOnThreadsEqualsTheBuffer) {
     }
   }
 }
+
+TEST(ParallelClears, ColorToTextureCopyOnThreadsEqualsTheTarget) {
+  // Pipeline::copy_color converts bands of rows on the pipeline's threads: every texel equals
+  // the target's value (RGBA8 widened by 1/255, floats as stored), the bytes equal from_color's,
+  // and a second copy of the same shape keeps the texture's storage.
+  for (const ColorFormat f : {ColorFormat::RGBA8, ColorFormat::RGBA32F, ColorFormat::R32F})
+    for (const auto& [w, h] : {std::pair{333, 211}, std::pair{40, 64 * 3 + 5}, std::pair{64, 64}, std::pair{7, 1}}) {
+      ColorTarget c(f, w, h);
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+          const float v = static_cast<float>((x * 7 + y * 13) % 1021) / 1021.0f;
+          c.store(x, y, glm::vec4(v, 1.0f - v, 0.25f * v, 0.5f + 0.5f * v));
+        }
+      const std::size_t n = static_cast<std::size_t>(w) * h * static_cast<std::size_t>(c.channels());
+      const Texture2D ref = Texture2D::from_color(c);
+      for (int threads : {1, 2, 3, 8}) {
+        SCOPED_TRACE(testing::Message() << to_string(f) << " " << w << "x" << h << ", " << threads << " threads");
+        Pipeline p(PipelineOptions{.threads = threads});
+        Texture2D t(TextureFormat::Depth32F, 1, 1);
+        p.copy_color(t, c);
+        ASSERT_EQ(t.width(), w);
+        ASSERT_EQ(t.height(), h);
+        ASSERT_EQ(t.channels(), c.channels());
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x) {
+            const glm::vec4 want = c.load(x, y), got = t.fetch(x, y);
+            for (int k = 0; k < c.channels(); ++k) ASSERT_EQ(got[k], want[k]) << "texel " << x << "," << y << " channel " << k;
+          }
+        EXPECT_EQ(std::memcmp(t.data(), ref.data(), n * sizeof(float)), 0);
+        const float* storage = t.data();
+        p.copy_color(t, c);
+        EXPECT_EQ(t.data(), storage) << "a second copy of the same shape reallocated";
+      }
+    }
+}

@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -263,6 +264,56 @@ TEST(ShadowMap, CubeMapShadowsEveryDirection) {
     EXPECT_EQ(cs(4.0f * a), 0.0f);
     EXPECT_EQ(cs(4.0f * a + 1.5f * glm::vec3(a.y + a.z, a.z + a.x, a.x + a.y)), 1.0f);
   }
+}
+
+TEST(ShadowMap, CubeFacesReuseTheirStorageAndHoldTheCurrentFrame) {
+  // The cube's faces are copied into their existing storage every frame (Pipeline::copy_depth):
+  // the second frame allocates nothing, and what it holds is that frame's map, byte for byte
+  // what a fresh one-thread technique renders (no stale face from the first frame).
+  auto scene_at = [](float shift) {
+    scene::Scene s;
+    const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (const auto& a : axes)
+      s.objects.push_back({scene::make_sphere(0.5f, 24, 12), glm::translate(glm::mat4(1.0f), (2.0f + shift) * a), glm::vec3(0.5f), true});
+    s.light.type = scene::LightType::Point;
+    s.light.position = glm::vec3(0.1f * shift);
+    return prepare(s);
+  };
+  const PreparedScene first = scene_at(0.0f), second = scene_at(0.5f);
+  ShadowMapSettings cfg;
+  cfg.filter = ShadowFilter::Hard;
+  cfg.projection = ShadowProjection::Cube;
+  cfg.resolution = 128;
+  FrameOptions fo;
+  fo.width = 32;
+  fo.height = 24;
+  PassTimes times;
+  Framebuffer fb = make_frame_buffer(32, 24);
+  Pipeline p2(PipelineOptions{.threads = 2});
+  ShadowMapTechnique t;
+  t.render(p2, fb, first, cfg, fo, times);
+  ASSERT_TRUE(t.used_cube());
+  const float* storage[6];
+  for (int f = 0; f < 6; ++f) storage[f] = t.cube_map().face(f).data();
+  t.render(p2, fb, second, cfg, fo, times);
+  Pipeline p1(PipelineOptions{.threads = 1});
+  ShadowMapTechnique fresh;
+  Framebuffer fb1 = make_frame_buffer(32, 24);
+  fresh.render(p1, fb1, second, cfg, fo, times);
+  int differs_from_first = 0;
+  ShadowMapTechnique old;
+  old.render(p1, fb1, first, cfg, fo, times);
+  for (int f = 0; f < 6; ++f) {
+    SCOPED_TRACE(f);
+    const Texture2D& a = t.cube_map().face(f);
+    const Texture2D& b = fresh.cube_map().face(f);
+    EXPECT_EQ(a.data(), storage[f]) << "face reallocated";
+    ASSERT_EQ(a.width(), b.width());
+    const std::size_t n = static_cast<std::size_t>(a.width()) * a.height();
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), n * sizeof(float)), 0) << "face differs from a fresh render";
+    differs_from_first += std::memcmp(a.data(), old.cube_map().face(f).data(), n * sizeof(float)) != 0;
+  }
+  EXPECT_EQ(differs_from_first, 6) << "the second scene must change every face, or the test cannot see a stale one";
 }
 
 TEST(ShadowMap, FastComparesEqualTheSampler) {
