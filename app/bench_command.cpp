@@ -21,13 +21,11 @@ shadows::CameraMatrices technique_camera(const std::string& algo, const scene::C
   return infinite ? shadows::camera_matrices_infinite(c, w, h) : shadows::camera_matrices(c, w, h);
 }
 
-namespace {
-double median(std::vector<double> v) {
+double median_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
 }
-}  // namespace
 
 BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                      const BenchConfig& cfg) {
@@ -57,10 +55,10 @@ BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene&
     for (std::size_t i = 0; i < t.ms.size() && i < passes.size(); ++i) passes[i].push_back(t.ms[i].second);
     row.stats = st;
   }
-  row.median_ms = median(totals);
+  row.median_ms = median_of(totals);
   row.min_ms = *std::min_element(totals.begin(), totals.end());
   row.max_ms = *std::max_element(totals.begin(), totals.end());
-  for (std::size_t i = 0; i < names.size(); ++i) row.pass_median_ms.emplace_back(names[i], median(passes[i]));
+  for (std::size_t i = 0; i < names.size(); ++i) row.pass_median_ms.emplace_back(names[i], median_of(passes[i]));
   return row;
 }
 

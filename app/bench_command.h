@@ -45,6 +45,9 @@ BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene&
 // The error of fb's visibility (target 1) against `truth`, over the pixels that receive light.
 shadows::ErrorMetrics truth_error(const Framebuffer& fb, const shadows::VisibilityImage& truth);
 
+// The median of v (the mean of the middle two for an even count; 0 for none).
+double median_of(std::vector<double> v);
+
 // One JSON object: algo, scene, res, threads, frames, median_ms, min_ms, max_ms, <pass>_median_ms,
 // the technique's stats, and with the truth mae, rmse, max_err, p99, frac_over_005, frac_over_001, pixels.
 std::string to_json(const BenchRow& r);

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/bench_command.h"
+#include "app/bench_scaling.h"
 #include "app/bench_sweep.h"
 #include "app/peer_command.h"
 #include "app/stress_command.h"
@@ -73,7 +74,11 @@ struct BenchArgs {
   std::string peer_exe;
   int peer_rounds = 3;
   std::vector<std::string> peer_algos;
-  bool algo_given = false, res_given = false, truth_samples_given = false, scene_given = false, threads_given = false;
+  // --scaling (app/bench_scaling.h): 1 thread against --threads in one process, interleaved.
+  bool scaling = false;
+  std::vector<std::string> scaling_algos;
+  bool algo_given = false, res_given = false, truth_samples_given = false, scene_given = false, threads_given = false,
+       frames_given = false, format_given = false;
 };
 
 struct StressArgs {
@@ -193,6 +198,49 @@ int run_peer(const BenchArgs& a) {
   const scene::Scene sc = load(a.scene);
   std::printf("%s", app::peer_table_markdown(app::run_peer_bench(sc, o), o).c_str());
   return 0;
+}
+
+// `penumbra bench --scaling` (issue 8 target 3): every algorithm (or --scaling-algo ..., or
+// --algo) at 1 and --threads threads, frames interleaved in one process; the table, or one JSON
+// object / CSV row per algorithm with --format. Exit 1 when the two sides' frames differ.
+int run_scaling(const BenchArgs& a) {
+  if (a.truth || a.sweep || a.quick || !a.blocks.empty() || a.peer)
+    throw std::invalid_argument("--scaling times frames only: drop --truth, --sweep, --quick, --blocks, --peer");
+  if (a.threads < 2)
+    throw std::invalid_argument("--scaling compares 1 thread with --threads N, which must be at least 2 (got " +
+                                std::to_string(a.threads) + ")");
+  const app::Resolution r = app::parse_resolution(a.res);
+  app::ScalingOptions o;
+  o.scene_name = a.scene.scene;
+  o.width = r.width;
+  o.height = r.height;
+  o.threads = a.threads;
+  o.frames = a.frames_given ? a.frames : 20;
+  // The algorithm options given (knobs) apply to every row; only the algorithm changes.
+  const std::vector<std::string> names = !a.scaling_algos.empty() ? a.scaling_algos
+                                         : a.algo_given          ? std::vector<std::string>{a.algo.algo}
+                                                                 : app::algorithm_names();
+  for (const auto& n : names) {
+    app::AlgoArgs x = a.algo;
+    x.algo = n;
+    o.algos.push_back(x);
+  }
+  o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --scaling: %s\n", line.c_str()); };
+  const scene::Scene sc = load(a.scene);
+  const app::ScalingResult res = app::run_scaling(sc, o);
+  if (!a.format_given) std::printf("%s", app::scaling_markdown(o, res).c_str());
+  else if (a.format == "csv") {
+    std::printf("%s\n", app::scaling_csv_header().c_str());
+    for (const auto& row : res.rows) std::printf("%s\n", app::scaling_csv(row).c_str());
+  } else {
+    for (const auto& row : res.rows) std::printf("%s\n", app::scaling_json(row).c_str());
+  }
+  std::fflush(stdout);
+  for (const auto& row : res.rows)
+    if (!row.image_identical)
+      std::fprintf(stderr, "penumbra: error: bench --scaling: %s: the 1-thread and %d-thread frames differ (%s)\n",
+                   row.algo.c_str(), row.threads, row.mismatch.c_str());
+  return res.all_identical() ? 0 : 1;
 }
 
 int run_bench(const BenchArgs& a) {
@@ -335,6 +383,10 @@ int main(int argc, char** argv) {
   bench->add_flag("--peer", ba.peer, "Time penumbra against Mesa llvmpipe (bench/penumbra_peer) in alternation; print the ratios");
   bench->add_option("--peer-exe", ba.peer_exe, "The peer program (default: bench/penumbra_peer next to penumbra)");
   bench->add_option("--peer-rounds", ba.peer_rounds, "--peer: rounds of alternation")->check(CLI::Range(1, 100))->capture_default_str();
+  bench->add_flag("--scaling", ba.scaling,
+                  "1 thread against --threads N (default 2) in one process, frames interleaved; ratios, cores used, same-bytes check");
+  bench->add_option("--scaling-algo", ba.scaling_algos, "--scaling: only these algorithms (repeatable; default all, or --algo)")
+      ->check(CLI::IsMember(app::algorithm_names()));
   bench->add_option("--peer-algo", ba.peer_algos, "--peer: only these algorithms (repeatable; default all shared)")
       ->check(CLI::IsMember(app::peer_algorithms()));
 
@@ -372,6 +424,9 @@ int main(int argc, char** argv) {
       ba.truth_samples_given = bench->count("--truth-samples") > 0;
       ba.scene_given = bench->count("--scene") > 0;
       ba.threads_given = bench->count("--threads") > 0;
+      ba.frames_given = bench->count("--frames") > 0;
+      ba.format_given = bench->count("--format") > 0;
+      if (ba.scaling) return run_scaling(ba);
       if (ba.peer) return run_peer(ba);
       return run_bench(ba);
     }

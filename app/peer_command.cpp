@@ -22,12 +22,6 @@ namespace penumbra::app {
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
-
 // Penumbra's `depth` row: what the peer's `depth` does, a depth-only pass of every object
 // (back faces culled, depth test Less) into the frame's D32F buffer, cleared first. Timed as
 // run_bench times a technique: one warm-up frame, then the median of `frames`.
@@ -48,7 +42,7 @@ double time_depth_only(const scene::Scene& sc, int width, int height, int thread
     const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (f >= 0) ms.push_back(t);
   }
-  return median(ms);
+  return median_of(ms);
 }
 
 std::string shell_quote(const std::string& s) {
@@ -161,8 +155,8 @@ std::vector<PeerRow> run_peer_bench(const scene::Scene& sc, const PeerBenchOptio
     }
   }
   for (auto& row : rows) {
-    row.penumbra_median_ms = median(row.penumbra_ms);
-    row.peer_median_ms = median(row.peer_ms);
+    row.penumbra_median_ms = median_of(row.penumbra_ms);
+    row.peer_median_ms = median_of(row.peer_ms);
     row.ratio = row.penumbra_median_ms > 0 ? row.peer_median_ms / row.penumbra_median_ms : 0.0;
     row.ratio_min = row.ratio_max = row.penumbra_ms[0] > 0 ? row.peer_ms[0] / row.penumbra_ms[0] : 0.0;
     for (std::size_t k = 0; k < row.penumbra_ms.size(); ++k) {

@@ -2,6 +2,7 @@
 #include "app/render_algo.h"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -119,23 +120,49 @@ void add_volume_stats(FrameStats& st, const shadows::ShadowVolumeStats& v) {
 
 }  // namespace
 
-void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& /*sc*/,
+struct TechniqueState::Impl {
+  std::optional<shadows::ShadowMapTechnique> map;
+  std::optional<shadows::ShadowVolumeTechnique> volumes;
+  std::optional<shadows::AccumulationTechnique> accum;
+  std::optional<shadows::PenumbraWedgeTechnique> wedges;
+};
+
+TechniqueState::TechniqueState() : impl_(std::make_unique<Impl>()) {}
+TechniqueState::~TechniqueState() = default;
+
+namespace {
+template <class T>
+T& made(std::optional<T>& o) {
+  if (!o) o.emplace();
+  return *o;
+}
+}  // namespace
+
+void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                       const AlgoArgs& a, const shadows::FrameOptions& frame, shadows::PassTimes& t, FrameStats& stats) {
+  static thread_local TechniqueState state;
+  render_algorithm(p, fb, ps, sc, a, frame, t, stats, state);
+}
+
+void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& /*sc*/,
+                      const AlgoArgs& a, const shadows::FrameOptions& frame, shadows::PassTimes& t, FrameStats& stats,
+                      TechniqueState& state) {
+  TechniqueState::Impl& st = state.impl();
   shadows::FrameOptions o = frame;
   o.clear_touched_only = frame.clear_touched_only && !a.no_touched_clears;
   if (a.algo == "none") {
     shadows::render_unshadowed(p, fb, ps, o, t);
   } else if (a.algo == "shadowmap" || a.algo == "pcf" || a.algo == "pcss") {
-    static thread_local shadows::ShadowMapTechnique tech;
+    shadows::ShadowMapTechnique& tech = made(st.map);
     tech.render(p, fb, ps, map_settings(a, ps.light), o, t);
     stats.values.emplace_back("culled_casters", static_cast<double>(tech.culled_casters()));
   } else if (a.algo == "sv-zpass" || a.algo == "sv-zfail") {
-    static thread_local shadows::ShadowVolumeTechnique tech;
+    shadows::ShadowVolumeTechnique& tech = made(st.volumes);
     const scene::Light lights[1] = {ps.light};
     tech.render(p, fb, ps, lights, volume_settings(a), o, t);
     add_volume_stats(stats, tech.stats());
   } else if (a.algo == "accum") {
-    static thread_local shadows::AccumulationTechnique tech;
+    shadows::AccumulationTechnique& tech = made(st.accum);
     shadows::AccumSettings s;
     s.samples = a.samples;
     s.seed = a.seed;
@@ -147,7 +174,7 @@ void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene
     tech.render(p, fb, ps, light, s, o, t);
     stats.values.emplace_back("samples", static_cast<double>(a.samples));
   } else if (a.algo == "wedges") {
-    static thread_local shadows::PenumbraWedgeTechnique tech;
+    shadows::PenumbraWedgeTechnique& tech = made(st.wedges);
     shadows::PenumbraWedgeSettings s;
     s.extrusion = a.extrude == "cpu" ? shadows::Extrusion::Cpu : shadows::Extrusion::Gs;
     s.coverage = a.coverage == "lut" ? shadows::WedgeCoverage::Lut : shadows::WedgeCoverage::Exact;

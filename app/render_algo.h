@@ -2,6 +2,7 @@
 // that turns them into a technique's settings and runs a frame (the bench uses it too).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,11 +55,32 @@ struct FrameStats {
   std::vector<std::pair<std::string, double>> values;
 };
 
+// What the techniques keep from frame to frame (shadow-map framebuffers and textures, volume
+// and wedge buffers), each made on its first use. A caller that renders the same algorithm
+// through two pipelines side by side (the thread-scaling bench) gives each its own, so neither
+// side reuses, or is slowed by, the other's buffers.
+class TechniqueState {
+ public:
+  TechniqueState();
+  ~TechniqueState();
+  TechniqueState(const TechniqueState&) = delete;
+  TechniqueState& operator=(const TechniqueState&) = delete;
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 // Renders one frame of `algo` into fb (made by shadows::make_frame_buffer). Every technique
 // reads the prepared scene only (its camera and light carry the floating origin of
 // shadows::prepare); `sc`, the scene ps was prepared from, is kept for callers' symmetry.
+// Without `state` the calling thread's own TechniqueState is used.
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                       const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats);
+void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
+                      const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats,
+                      TechniqueState& state);
 
 // One JSON line: {"algo":..,"total_ms":..,"<pass>_ms":.., <stats>}.
 std::string stats_json(const std::string& algo, const shadows::PassTimes& t, const FrameStats& s, const std::string& extra = "");
