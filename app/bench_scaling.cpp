@@ -174,6 +174,18 @@ std::string scaling_markdown(const ScalingOptions& o, const ScalingResult& r) {
       << fmt("%.2f", row.cores_nt) << " | " << first_word(row.load) << " | "
       << (row.image_identical ? "yes" : "**NO**: " + row.mismatch) << " |\n";
   }
+  // A ratio only measures the renderer when its N threads got N cores: on a shared machine the
+  // neighbours decide how many it got, and cores_nt says so.
+  int starved = 0;
+  double least = 0;
+  for (const ScalingRow& row : r.rows)
+    if (row.cores_nt < kEnoughCores * row.threads) {
+      least = starved++ == 0 ? row.cores_nt : std::min(least, row.cores_nt);
+    }
+  if (starved > 0)
+    m << "\nThe " << n << "-thread side got fewer than " << fmt("%.1f", kEnoughCores * o.threads) << " cores in " << starved
+      << " of " << r.rows.size() << " rows (least " << fmt("%.2f", least)
+      << "): there the ratios measure what the machine gave, not how the renderer scales.\n";
   return m.str();
 }
 

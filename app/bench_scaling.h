@@ -56,7 +56,11 @@ std::string frame_difference(const Framebuffer& a, const Framebuffer& b);
 // order of a pair alternating. Throws std::invalid_argument for threads < 2 or frames < 1.
 ScalingResult run_scaling(const scene::Scene& sc, const ScalingOptions& o);
 
-// A Markdown table (one row per algorithm) under a line giving the scene, sizes and loads.
+// The share of N cores below which the N-thread side counts as starved (scaling_markdown).
+inline constexpr double kEnoughCores = 0.9;
+
+// A Markdown table (one row per algorithm) under a line giving the scene, sizes and loads, and
+// a note when the N-thread side of some row got fewer than kEnoughCores * N cores.
 std::string scaling_markdown(const ScalingOptions& o, const ScalingResult& r);
 // One JSON object per row: algo, scene, res, threads, frames, ms_1t, ms_nt, min_ms_1t,
 // min_ms_nt, ratio_median, ratio_pairs, ratio_min, cpu_ms_1t, cpu_ms_nt, cores_1t, cores_nt,

@@ -127,3 +127,21 @@ TEST(BenchScaling, RefusesOneThreadAndNoFrames) {
   o.frames = 0;
   EXPECT_THROW(app::run_scaling(scene::load_scene("bunny"), o), std::invalid_argument);
 }
+
+TEST(BenchScaling, MarkdownNotesRowsWhoseNThreadSideDidNotGetNCores) {
+  app::ScalingOptions o = tiny_options();
+  app::ScalingResult r;
+  for (const double cores : {1.95, 1.1}) {
+    app::ScalingRow row;
+    row.algo = cores > 1.5 ? "none" : "pcf";
+    row.threads = 2;
+    row.cores_1t = 1.0;
+    row.cores_nt = cores;
+    row.image_identical = true;
+    r.rows.push_back(row);
+  }
+  const std::string md = app::scaling_markdown(o, r);
+  EXPECT_NE(md.find("fewer than 1.8 cores in 1 of 2 rows (least 1.10)"), std::string::npos) << md;
+  r.rows.pop_back();
+  EXPECT_EQ(app::scaling_markdown(o, r).find("fewer than"), std::string::npos);
+}
