@@ -119,6 +119,17 @@ void Texture2D::copy_depth(const Framebuffer& fb, const ParallelFor* par) {
 #endif
 }
 
+void Texture2D::swap_depth(Framebuffer& fb) {
+  if (!fb.has_depth() || format_ != TextureFormat::Depth32F || width_ != fb.width() || height_ != fb.height())
+    throw std::invalid_argument("Texture2D::swap_depth: a " + std::to_string(width_) + "x" + std::to_string(height_) + " " +
+                                to_string(format_) + " texture cannot swap with the " + std::to_string(fb.width()) + "x" +
+                                std::to_string(fb.height()) + (fb.has_depth() ? "" : " depth-less") + " framebuffer's depth");
+  data_.swap(fb.depth_data());
+#ifndef NDEBUG
+  for (const float d : data_) assert(std::isfinite(d) && "contract 3: the depth buffer holds no NaN or Inf");
+#endif
+}
+
 Texture2D Texture2D::from_color(const ColorTarget& target) {
   Texture2D tex(texture_format_of(target.format()), target.width(), target.height());
   tex.copy_color(target);

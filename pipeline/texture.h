@@ -66,6 +66,10 @@ class Texture2D {
   // map re-rendered every frame allocates once). With `par` (Pipeline::copy_depth passes
   // one) bands of rows are copied on the pipeline's threads: the same bytes.
   void copy_depth(const Framebuffer& fb, const ParallelFor* par = nullptr);
+  // Exchanges this Depth32F texture's texels with fb's depth buffer of the same size: O(1),
+  // render to texture without a copy (the shadow map swaps its storage in, draws, swaps it
+  // back). Throws std::invalid_argument for another format or size, or no depth buffer.
+  void swap_depth(Framebuffer& fb);
   // A copy of a colour target in the matching format (RGBA8, RGBA32F or R32F).
   static Texture2D from_color(const ColorTarget& target);
   // The same into this texture, reusing its storage when format and size already match (a

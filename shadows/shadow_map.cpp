@@ -87,6 +87,21 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     d.color = {};
     d.stencil = false;
     depth_fb_ = Framebuffer(d);
+    map_holds_depth_ = false;
+  }
+  // The 16 MiB copy of a 2048^2 map each frame was a serial-then-parallel memcpy of its own
+  // (bench/RESULTS.md); swapping storage is O(1) and gives the same texels.
+  const bool swap = map_holds_depth_ && map_.width() == depth_fb_.width() && map_.height() == depth_fb_.height();
+  // Swapped back however the pass ends (a draw may throw on bad input): map_ then again holds
+  // depth_fb_'s contents, whatever the pass managed to draw.
+  struct SwapBack {
+    Texture2D* map = nullptr;
+    Framebuffer* fb = nullptr;
+    ~SwapBack() { if (map) map->swap_depth(*fb); }
+  } swap_back;
+  if (swap) {
+    map_.swap_depth(depth_fb_);
+    swap_back = {&map_, &depth_fb_};
   }
   depth_fb_.set_clear_touched_only(clear_touched_only_);
   p.clear_depth(depth_fb_, 1.0f);
@@ -104,7 +119,14 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
     }
     p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
   }
-  p.copy_depth(map_, depth_fb_);
+  if (!swap) p.copy_depth(map_, depth_fb_);
+  map_holds_depth_ = true;
+}
+
+void ShadowMapTechnique::take_back_depth() {
+  if (!map_holds_depth_) return;
+  map_.swap_depth(depth_fb_);   // map_ now holds the stale storage: the next frustum pass copies
+  map_holds_depth_ = false;
 }
 
 bool ShadowMapTechnique::needs_cube(const scene::Light& l, const scene::Bounds& casters) {
@@ -128,6 +150,7 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   cube_near_ = std::max(cube_far_ * 1e-3f, 1e-5f);
   const int n = std::min(cfg.resolution, 4096);
   if (cube_.size() != n) cube_ = TextureCube(TextureFormat::Depth32F, n);
+  take_back_depth();
   FramebufferDesc d;
   d.width = d.height = n;
   d.color = {};

@@ -87,10 +87,17 @@ class ShadowMapTechnique {
 
  private:
   void render_cube_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
+  // Gives depth_fb_ back its own contents before anything but the frustum pass uses it.
+  void take_back_depth();
 
   Framebuffer depth_fb_;
   bool clear_touched_only_ = true;   // for depth_fb_ (FrameOptions::clear_touched_only)
   Texture2D map_{TextureFormat::Depth32F, 1, 1};
+  // Render to texture without a copy: once map_ holds what depth_fb_ last rendered, the next
+  // frustum pass swaps map_'s storage into depth_fb_ (which then holds exactly its own last
+  // contents, so its touched-tile clear stays right), draws, and swaps back. True while map_
+  // holds depth_fb_'s contents; depth_fb_'s own storage is then stale and unused.
+  bool map_holds_depth_ = false;
   shaders::DepthRangePyramid pyramid_;
   LightView light_;
   TextureCube cube_{TextureFormat::Depth32F, 1};

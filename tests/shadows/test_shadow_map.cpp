@@ -16,6 +16,7 @@
 #include "shaders/shadow_cube.h"
 #include "shaders/shadow_map.h"
 #include "shadows/shadow_map.h"
+#include "tests/support/frame_bytes.h"
 #include "tests/support/golden.h"
 
 using namespace penumbra;
@@ -314,6 +315,87 @@ TEST(ShadowMap, CubeFacesReuseTheirStorageAndHoldTheCurrentFrame) {
     differs_from_first += std::memcmp(a.data(), old.cube_map().face(f).data(), n * sizeof(float)) != 0;
   }
   EXPECT_EQ(differs_from_first, 6) << "the second scene must change every face, or the test cannot see a stale one";
+}
+
+TEST(ShadowMap, SwappedMapEqualsACopiedOneOverAnyFrameSequence) {
+  // The frustum pass renders straight into the map's storage (Texture2D::swap_depth in and
+  // out of the depth framebuffer) instead of copying it. Over a sequence of frames that moves
+  // the caster (so each frame touches other tiles and the touched-tile clear must see the
+  // framebuffer's own last contents), switches filters, goes through the cube path (which uses
+  // the same depth framebuffer) and changes the map size, every frame's map and image equal a
+  // fresh technique's, whose only map pass is the copying one.
+  auto scene_at = [](glm::vec3 caster) {
+    scene::Scene s;
+    s.objects.push_back({scene::make_plane(8.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), true});
+    s.objects.push_back({scene::make_sphere(0.6f, 24, 12), glm::translate(glm::mat4(1.0f), caster), glm::vec3(0.5f), true});
+    s.light.type = scene::LightType::Point;
+    s.light.position = glm::vec3(0.5f, 6.0f, 1.0f);
+    return prepare(s);
+  };
+  struct Step {
+    glm::vec3 caster;
+    ShadowFilter filter;
+    ShadowProjection projection;
+    int resolution;
+  };
+  const Step steps[] = {
+      {{0.0f, 1.0f, 0.0f}, ShadowFilter::Hard, ShadowProjection::Frustum, 256},
+      {{2.5f, 1.5f, -2.0f}, ShadowFilter::Pcf, ShadowProjection::Frustum, 256},
+      {{-2.0f, 0.8f, 2.0f}, ShadowFilter::Hard, ShadowProjection::Frustum, 256},
+      {{1.0f, 1.0f, 1.0f}, ShadowFilter::Hard, ShadowProjection::Cube, 256},
+      {{-1.0f, 2.0f, -1.0f}, ShadowFilter::Pcf, ShadowProjection::Frustum, 256},
+      {{0.5f, 1.0f, 0.5f}, ShadowFilter::Hard, ShadowProjection::Frustum, 128},
+      {{-2.5f, 1.0f, -2.5f}, ShadowFilter::Pcss, ShadowProjection::Frustum, 256},
+      {{2.0f, 1.0f, 2.0f}, ShadowFilter::Hard, ShadowProjection::Frustum, 256},
+  };
+  FrameOptions fo;
+  fo.width = 48;
+  fo.height = 32;
+  PassTimes times;
+  Pipeline p(PipelineOptions{.threads = 2});
+  ShadowMapTechnique kept;
+  Framebuffer fb = make_frame_buffer(48, 32);
+  int i = 0;
+  for (const Step& step : steps) {
+    SCOPED_TRACE(testing::Message() << "frame " << i++);
+    const PreparedScene ps = scene_at(step.caster);
+    ShadowMapSettings cfg;
+    cfg.filter = step.filter;
+    cfg.projection = step.projection;
+    cfg.resolution = step.resolution;
+    kept.render(p, fb, ps, cfg, fo, times);
+    ShadowMapTechnique fresh;
+    Framebuffer fb_fresh = make_frame_buffer(48, 32);
+    fresh.render(p, fb_fresh, ps, cfg, fo, times);
+    ASSERT_EQ(kept.used_cube(), step.projection == ShadowProjection::Cube);
+    EXPECT_TRUE(testing_support::same_bytes(testing_support::FrameBytes::of(fb), testing_support::FrameBytes::of(fb_fresh)));
+    if (kept.used_cube()) continue;
+    const Texture2D& a = kept.shadow_map();
+    const Texture2D& b = fresh.shadow_map();
+    ASSERT_EQ(a.width(), step.resolution);
+    ASSERT_EQ(b.width(), step.resolution);
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.width()) * a.height() * sizeof(float)), 0)
+        << "map differs from a copied one";
+  }
+}
+
+TEST(ShadowMap, SwapDepthNeedsTheSameSizeAndADepthBuffer) {
+  Texture2D t(TextureFormat::Depth32F, 8, 4);
+  Framebuffer fb(8, 4);
+  fb.depth(3, 2) = 0.25f;
+  t.swap_depth(fb);
+  EXPECT_EQ(t.fetch(3, 2).x, 0.25f);
+  EXPECT_EQ(fb.depth(3, 2), 0.0f);   // the texture's zeroed texels
+  Framebuffer wrong(8, 5);
+  EXPECT_THROW(t.swap_depth(wrong), std::invalid_argument);
+  FramebufferDesc d;
+  d.width = 8;
+  d.height = 4;
+  d.depth = false;
+  Framebuffer none(d);
+  EXPECT_THROW(t.swap_depth(none), std::invalid_argument);
+  Texture2D colour(TextureFormat::R32F, 8, 4);
+  EXPECT_THROW(colour.swap_depth(fb), std::invalid_argument);
 }
 
 TEST(ShadowMap, FastComparesEqualTheSampler) {
