@@ -10,15 +10,9 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/framebuffer.h"
+#include "pipeline/hot_inline.h"
 #include "pipeline/state.h"
 
-// The per-fragment functions below run once per fragment: force them inline (GCC and Clang
-// otherwise keep depth_stencil_test and write_color out of line in large draw loops).
-#if defined(__GNUC__)
-#define PENUMBRA_HOT_INLINE inline __attribute__((always_inline))
-#else
-#define PENUMBRA_HOT_INLINE inline
-#endif
 
 namespace penumbra {
 

@@ -5,13 +5,19 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <optional>
 #include <vector>
 
 #include <glm/vec4.hpp>
 
+#include "pipeline/hot_inline.h"
 #include "pipeline/state.h"
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace penumbra {
 
@@ -33,7 +39,7 @@ class ColorTarget {
   inline glm::vec4 load(int x, int y) const;
   // Stores c after the format's conversion; returns true when c had to be sanitized
   // (NaN or Inf replaced), so the caller can count it.
-  inline bool store(int x, int y, glm::vec4 c, ColorMask mask = {});
+  PENUMBRA_HOT_INLINE bool store(int x, int y, glm::vec4 c, ColorMask mask = {});
   void clear(glm::vec4 c, const Rect& rect, ColorMask mask = {});
 
   const std::vector<std::uint8_t>& rgba8() const { return unorm_; }
@@ -166,6 +172,41 @@ inline std::uint8_t to_unorm8(float f) {
   return static_cast<std::uint8_t>(c * 255.0f + 0.5f);
 }
 
+// The four channels of an RGBA8 store: out[k] = to_unorm8(c[k]); returns true when some c[k]
+// is NaN (the store reports it as sanitized). The portable reference, one channel at a time.
+inline bool to_unorm8x4_scalar(const float c[4], std::uint8_t out[4]) {
+  bool nan = false;
+  for (int k = 0; k < 4; ++k) {
+    nan |= c[k] != c[k];
+    out[k] = to_unorm8(c[k]);
+  }
+  return nan;
+}
+
+// The same four conversions in one SSE2 register (issue 8: the per-channel branches of the
+// scalar form were ~5 % of a pcf frame). Each lane runs exactly to_unorm8's IEEE operations:
+// MAXPS(f, 0) returns its second operand, +0, unless f > 0 (so NaN and -0 give +0, as
+// `f > 0 ? .. : 0`); MINPS(c, 1) returns c exactly when c < 1; then one MULPS by 255 and one
+// ADDPS of 0.5 (no fusion: separate instructions, -ffp-contract=off elsewhere), and CVTTPS2DQ
+// truncates like the scalar cast (the value is in [0.5, 255.5], so 0..255 and both packs are
+// exact). NaN is found by an unordered self-compare, as c != c. test_framebuffer checks the
+// two forms byte for byte on random, special and boundary values.
+PENUMBRA_HOT_INLINE bool to_unorm8x4(const float c[4], std::uint8_t out[4]) {
+#if defined(__SSE2__)
+  const __m128 v = _mm_loadu_ps(c);
+  const int nan = _mm_movemask_ps(_mm_cmpunord_ps(v, v));
+  const __m128 clamped = _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+  const __m128 scaled = _mm_add_ps(_mm_mul_ps(clamped, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f));
+  const __m128i i32 = _mm_cvttps_epi32(scaled);
+  const __m128i i16 = _mm_packs_epi32(i32, i32);
+  const std::uint32_t bytes = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_packus_epi16(i16, i16)));
+  std::memcpy(out, &bytes, 4);   // lane k is byte k (little-endian, as every SSE2 target)
+  return nan != 0;
+#else
+  return to_unorm8x4_scalar(c, out);
+#endif
+}
+
 // Contract 3: NaN becomes 0, +-Inf becomes +-FLT_MAX.
 inline float sanitize_float(float f, bool& changed) {
   if (f != f) { changed = true; return 0.0f; }
@@ -190,19 +231,20 @@ inline glm::vec4 ColorTarget::load(int x, int y) const {
   return glm::vec4(0.0f);
 }
 
-inline bool ColorTarget::store(int x, int y, glm::vec4 c, ColorMask mask) {
+PENUMBRA_HOT_INLINE bool ColorTarget::store(int x, int y, glm::vec4 c, ColorMask mask) {
   const std::size_t i = static_cast<std::size_t>(y) * width_ + x;
   bool changed = false;
   switch (format_) {
     case ColorFormat::RGBA8: {
       std::uint8_t* p = &unorm_[i * 4];
+      const float f[4] = {c[0], c[1], c[2], c[3]};
+      std::uint8_t b[4];
+      changed = to_unorm8x4(f, b);
       if (mask.bits == 0xF) {
-        for (int k = 0; k < 4; ++k) { changed |= c[k] != c[k]; p[k] = to_unorm8(c[k]); }
+        std::memcpy(p, b, 4);
       } else {
-        for (int k = 0; k < 4; ++k) {
-          changed |= c[k] != c[k];
-          if (mask.channel(k)) p[k] = to_unorm8(c[k]);
-        }
+        for (int k = 0; k < 4; ++k)
+          if (mask.channel(k)) p[k] = b[k];
       }
       break;
     }

@@ -5,9 +5,11 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "pipeline/framebuffer.h"
 
@@ -297,6 +299,48 @@ TEST(Rgba8, ClampsOutOfRangeAndNonFinite) {
   EXPECT_EQ(byte_at(t, 0, 0, 0), 0);
   EXPECT_EQ(byte_at(t, 0, 0, 1), 255);
   EXPECT_EQ(byte_at(t, 0, 0, 2), 0);
+}
+
+// The four-channel conversion of the RGBA8 store (SSE2 where available) against the scalar
+// reference: the same bytes and the same NaN report for random bit patterns (every class:
+// NaN with any payload and sign, +-Inf, denormals, negatives, > 1), the specials, and the
+// floats around every rounding boundary (k + 0.5) / 255 and around 0 and 1.
+TEST(Rgba8, FourChannelConversionEqualsScalarReference) {
+  std::vector<float> v = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, kNaN, -kNaN, kInf, -kInf, FLT_MAX, -FLT_MAX, FLT_MIN,
+                          -FLT_MIN, std::numeric_limits<float>::denorm_min(), 1.0f / 255.0f, 254.5f / 255.0f};
+  for (int k = 0; k <= 255; ++k) {
+    float f = (static_cast<float>(k) + 0.5f) / 255.0f;
+    for (int i = 0; i < 16; ++i) f = std::nextafter(f, -1.0f);
+    for (int i = 0; i < 33; ++i, f = std::nextafter(f, 2.0f)) v.push_back(f);
+  }
+  for (const float edge : {0.0f, 1.0f}) {
+    float f = edge;
+    for (int i = 0; i < 16; ++i) f = std::nextafter(f, -1.0f);
+    for (int i = 0; i < 33; ++i, f = std::nextafter(f, 2.0f)) v.push_back(f);
+  }
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;   // splitmix64: fixed seed, so the test is repeatable
+  auto next = [&] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  for (int i = 0; i < 200000; ++i) {
+    const auto bits = static_cast<std::uint32_t>(next());
+    float f;
+    std::memcpy(&f, &bits, 4);
+    v.push_back(f);
+    v.push_back(static_cast<float>(next() >> 40) * 0x1.0p-23f - 0.5f);   // dense in [-0.5, 1.5)
+  }
+  int nan_groups = 0;
+  for (std::size_t i = 0; i + 4 <= v.size(); ++i) {   // every window of 4: each value in every lane
+    std::uint8_t simd[4], scalar[4];
+    const bool a = to_unorm8x4(&v[i], simd), b = to_unorm8x4_scalar(&v[i], scalar);
+    ASSERT_EQ(a, b) << "NaN report at " << i;
+    for (int k = 0; k < 4; ++k) ASSERT_EQ(simd[k], scalar[k]) << "value " << v[i + k] << " in lane " << k;
+    nan_groups += a;
+  }
+  EXPECT_GT(nan_groups, 4);   // the NaN lanes were exercised
 }
 
 TEST(Rgba8, FiniteStoresAreNotReportedAsSanitized) {
