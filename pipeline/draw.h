@@ -18,7 +18,9 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
+#include <cassert>
 #include <cstdint>
 #include <cstring>
 #include <functional>
@@ -163,9 +165,37 @@ struct PipelineOptions {
   // Scheduling only, not a skip: with 2 or more threads, rasterize each 64x64 tile as four
   // 32x32 tasks (finer load balance; pixels are rasterized identically).
   bool split_tiles = true;
+  // Scheduling only, not a skip: with 2 or more threads, worker w first takes the tasks of
+  // its own contiguous band of the (row-order) work list, cut by estimated cost, and only then
+  // steals from the far end of the other bands. So a screen band stays with one thread draw
+  // after draw and its depth / colour lines stay in that core's caches: with tiles handed out
+  // in plain order, two threads on two cores of this VM spent 1.3x the CPU of one thread for
+  // the same frame (two threads pinned to one core: 1.04x; bench/RESULTS.md, issue 8 target 3).
+  // Ignored with largest_tiles_first.
+  bool tile_affinity = true;
 };
 
 namespace detail {
+
+// The tasks of one worker's band of a draw's work list, [front, back), taken from the front
+// by their owner and from the back by thieves; one 64-bit word so a claim is one CAS.
+struct alignas(64) TaskBand {
+  std::atomic<std::uint64_t> range{0};
+  static std::uint64_t pack(std::uint32_t front, std::uint32_t back) { return std::uint64_t{back} << 32 | front; }
+  // Claims one task: the front one when `own`, else the back one. False when empty.
+  bool claim(bool own, std::size_t& task) {
+    std::uint64_t cur = range.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::uint32_t f = static_cast<std::uint32_t>(cur), b = static_cast<std::uint32_t>(cur >> 32);
+      if (f >= b) return false;
+      const std::uint64_t next = own ? pack(f + 1, b) : pack(f, b - 1);
+      if (range.compare_exchange_weak(cur, next, std::memory_order_relaxed)) {
+        task = own ? f : b - 1;
+        return true;
+      }
+    }
+  }
+};
 
 template <class T> struct is_optional : std::false_type {};
 template <class T> struct is_optional<std::optional<T>> : std::true_type {};
@@ -1402,7 +1432,37 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     rtasks.cost.resize(rtasks.d.size());
     for (std::size_t i = 0; i < rtasks.d.size(); ++i) { rtasks.key[i] = work[i / per_tile] * per_tile + i % per_tile; rtasks.cost[i] = tile_cost_[work[i / per_tile]]; }
   }
-  pool_->parallel_for(work.size() * per_tile, [&](std::size_t wi, int worker) {
+  // Tile affinity: band w of the work list (equal estimated cost, whole tiles) belongs to
+  // worker w. parallel_for calls the task once per work item, each call claims exactly one
+  // item (its own band's front, else another band's back), and a call only finds every band
+  // empty if all items were claimed by other calls, which there are not enough of: so every
+  // item runs exactly once, whichever thread runs it.
+  const std::size_t ntasks = work.size() * per_tile;
+  const bool affinity = options_.tile_affinity && !options_.largest_tiles_first && nworkers > 1 && ntasks > 1;
+  std::vector<detail::TaskBand> bands(affinity ? static_cast<std::size_t>(nworkers) : 0);
+  if (affinity) {
+    std::uint64_t total = 0;
+    for (const std::uint32_t ti : work) total += tile_cost_[ti] + 1;
+    std::size_t first = 0;
+    std::uint64_t acc = 0;
+    for (int w = 0; w < nworkers; ++w) {
+      std::size_t last = first;
+      const std::uint64_t goal = total * static_cast<std::uint64_t>(w + 1) / static_cast<std::uint64_t>(nworkers);
+      while (last < work.size() && (w == nworkers - 1 || acc + tile_cost_[work[last]] + 1 <= goal)) acc += tile_cost_[work[last++]] + 1;
+      bands[static_cast<std::size_t>(w)].range.store(
+          detail::TaskBand::pack(static_cast<std::uint32_t>(first * per_tile), static_cast<std::uint32_t>(last * per_tile)),
+          std::memory_order_relaxed);
+      first = last;
+    }
+  }
+  pool_->parallel_for(ntasks, [&](std::size_t item, int worker) {
+    std::size_t wi = item;
+    if (affinity) {
+      bool got = false;
+      for (int k = 0; k < nworkers && !got; ++k) got = bands[static_cast<std::size_t>((worker + k) % nworkers)].claim(k == 0, wi);
+      assert(got && "every call of the raster task finds an unclaimed item");
+      if (!got) return;
+    }
     const prof::TaskTimer busy(prof::kRaster, rtasks, wi);
     const std::uint32_t ti = work[wi / per_tile];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);

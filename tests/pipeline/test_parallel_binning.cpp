@@ -1,17 +1,20 @@
 // The parallel front end (pipeline/draw.h): each chunk of primitives is set up and binned by
 // whichever thread takes it, tiles are handed out heaviest first and, with several threads,
 // as four 32x32 sub-tiles each. Per pixel the primitives must
-// still land in submission order (design contract 1), so a soup of thousands of overlapping,
+// still land in submission order (design contract 1) however tiles are handed out (in row
+// order, heaviest first, or in per-worker bands with stealing), so a soup of thousands of overlapping,
 // order-dependent (alpha-blended, stencil-inverting) primitives, with a geometry shader and
 // near / far / guard-band clipping, must give the same bytes for any thread count, with the tile
 // order and split options on and off, and as with one front-end chunk (a DrawRecord forces one).
 #include <gtest/gtest.h>
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstring>
 #include <random>
 #include <span>
+#include <thread>
 #include <vector>
 
 #include "pipeline/draw.h"
@@ -147,17 +150,52 @@ TEST(ParallelBinning, SubmissionOrderForAnyThreadCountAndChunking) {
   EXPECT_GT(ref.stats.primitives_clipped, 500u);
   EXPECT_GT(ref.stats.fragments_passed, 200000u);
   EXPECT_GT(ref.stats.depth_failed, 10000u);
+  // Three tile schedules: heaviest first (tile_affinity is then ignored), row order with
+  // per-worker bands (tile_affinity), and plain row order.
   for (const int threads : {1, 2, 3, 8})
-    for (const bool largest_first : {true, false})
+    for (const int schedule : {0, 1, 2})
       for (const bool split : {true, false})
         for (const bool one_chunk : {false, true}) {
-          SCOPED_TRACE(testing::Message() << threads << " threads, largest_tiles_first " << largest_first << ", split_tiles "
-                                          << split << ", one chunk " << one_chunk);
+          SCOPED_TRACE(testing::Message() << threads << " threads, schedule " << schedule << ", split_tiles " << split
+                                          << ", one chunk " << one_chunk);
           o.threads = threads;
-          o.largest_tiles_first = largest_first;
+          o.largest_tiles_first = schedule == 0;
+          o.tile_affinity = schedule == 1;
           o.split_tiles = split;
           EXPECT_TRUE(same_frame(render(soup, o, one_chunk), ref));
         }
+}
+
+TEST(ParallelBinning, TaskBandsHandOutEveryItemExactlyOnce) {
+  // PipelineOptions::tile_affinity: each call of the raster task claims one item, from the
+  // front of its own worker's band, else from the back of another band. Under contention
+  // (more threads than bands' owners, empty and one-item bands) every item is claimed once,
+  // and each call that comes finds one while items remain.
+  for (const std::vector<std::uint32_t>& cuts : {std::vector<std::uint32_t>{0, 5000, 5001, 5001, 9000, 12000},
+                                                 std::vector<std::uint32_t>{0, 0, 0, 7}, std::vector<std::uint32_t>{0, 3000, 3000}}) {
+    const int bands_n = static_cast<int>(cuts.size()) - 1;
+    const std::uint32_t items = cuts.back();
+    std::vector<detail::TaskBand> bands(static_cast<std::size_t>(bands_n));
+    for (int b = 0; b < bands_n; ++b) bands[static_cast<std::size_t>(b)].range.store(detail::TaskBand::pack(cuts[b], cuts[b + 1]));
+    std::vector<std::atomic<int>> claimed(items);
+    std::atomic<std::uint32_t> calls{0};
+    std::atomic<int> missed{0};
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 8; ++t)
+      threads.emplace_back([&, t] {
+        const int worker = t % bands_n;
+        while (calls.fetch_add(1) < items) {
+          std::size_t item = 0;
+          bool got = false;
+          for (int k = 0; k < bands_n && !got; ++k) got = bands[static_cast<std::size_t>((worker + k) % bands_n)].claim(k == 0, item);
+          if (!got) { ++missed; continue; }
+          ++claimed[item];
+        }
+      });
+    for (auto& th : threads) th.join();
+    EXPECT_EQ(missed.load(), 0);
+    for (std::uint32_t i = 0; i < items; ++i) ASSERT_EQ(claimed[i].load(), 1) << "item " << i;
+  }
 }
 
 TEST(ParallelBinning, RepeatedRunsAtTwoThreadsAreIdentical) {
