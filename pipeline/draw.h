@@ -177,26 +177,6 @@ struct PipelineOptions {
 
 namespace detail {
 
-// The tasks of one worker's band of a draw's work list, [front, back), taken from the front
-// by their owner and from the back by thieves; one 64-bit word so a claim is one CAS.
-struct alignas(64) TaskBand {
-  std::atomic<std::uint64_t> range{0};
-  static std::uint64_t pack(std::uint32_t front, std::uint32_t back) { return std::uint64_t{back} << 32 | front; }
-  // Claims one task: the front one when `own`, else the back one. False when empty.
-  bool claim(bool own, std::size_t& task) {
-    std::uint64_t cur = range.load(std::memory_order_relaxed);
-    for (;;) {
-      const std::uint32_t f = static_cast<std::uint32_t>(cur), b = static_cast<std::uint32_t>(cur >> 32);
-      if (f >= b) return false;
-      const std::uint64_t next = own ? pack(f + 1, b) : pack(f, b - 1);
-      if (range.compare_exchange_weak(cur, next, std::memory_order_relaxed)) {
-        task = own ? f : b - 1;
-        return true;
-      }
-    }
-  }
-};
-
 template <class T> struct is_optional : std::false_type {};
 template <class T> struct is_optional<std::optional<T>> : std::true_type {};
 
@@ -1439,7 +1419,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
   // item runs exactly once, whichever thread runs it.
   const std::size_t ntasks = work.size() * per_tile;
   const bool affinity = options_.tile_affinity && !options_.largest_tiles_first && nworkers > 1 && ntasks > 1;
-  std::vector<detail::TaskBand> bands(affinity ? static_cast<std::size_t>(nworkers) : 0);
+  std::vector<TaskBand> bands(affinity ? static_cast<std::size_t>(nworkers) : 0);
   if (affinity) {
     std::uint64_t total = 0;
     for (const std::uint32_t ti : work) total += tile_cost_[ti] + 1;
@@ -1450,7 +1430,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
       const std::uint64_t goal = total * static_cast<std::uint64_t>(w + 1) / static_cast<std::uint64_t>(nworkers);
       while (last < work.size() && (w == nworkers - 1 || acc + tile_cost_[work[last]] + 1 <= goal)) acc += tile_cost_[work[last++]] + 1;
       bands[static_cast<std::size_t>(w)].range.store(
-          detail::TaskBand::pack(static_cast<std::uint32_t>(first * per_tile), static_cast<std::uint32_t>(last * per_tile)),
+          TaskBand::pack(static_cast<std::uint32_t>(first * per_tile), static_cast<std::uint32_t>(last * per_tile)),
           std::memory_order_relaxed);
       first = last;
     }

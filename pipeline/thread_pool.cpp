@@ -12,6 +12,7 @@ int ThreadPool::default_threads() {
 
 ThreadPool::ThreadPool(int threads) {
   const int n = threads <= 0 ? default_threads() : std::min(threads, 256);
+  bands_ = std::make_unique<TaskBand[]>(static_cast<std::size_t>(n));
   for (int i = 1; i < n; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
 }
 
@@ -25,9 +26,13 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::run_items(int worker) {
+  const int W = size();
   for (;;) {
-    const std::size_t i = next_.fetch_add(1, std::memory_order_relaxed);
-    if (i >= job_size_ || failed_.load(std::memory_order_relaxed)) break;
+    if (failed_.load(std::memory_order_relaxed)) break;
+    std::size_t i = 0;
+    bool got = false;
+    for (int k = 0; k < W && !got; ++k) got = bands_[static_cast<std::size_t>((worker + k) % W)].claim(k == 0, i);
+    if (!got) break;
     try {
       (*job_)(i, worker);
     } catch (...) {
@@ -61,11 +66,24 @@ void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_
     for (std::size_t i = 0; i < n; ++i) f(i, 0);
     return;
   }
+  // Bands hold 32-bit indices: a larger loop runs as several of at most 2^32 - 1 items.
+  constexpr std::size_t kMaxBand = 0xFFFFFFFFu;
+  for (std::size_t base = 0; base < n; base += kMaxBand) {
+    const std::size_t m = std::min(kMaxBand, n - base);
+    if (base == 0 && m == n) { run_bands(n, f); break; }
+    run_bands(m, [&](std::size_t i, int w) { f(base + i, w); });
+  }
+}
+
+void ThreadPool::run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &f;
     job_size_ = n;
-    next_ = 0;
+    const std::size_t W = static_cast<std::size_t>(size());
+    for (std::size_t w = 0; w < W; ++w)
+      bands_[w].range.store(TaskBand::pack(static_cast<std::uint32_t>(n * w / W), static_cast<std::uint32_t>(n * (w + 1) / W)),
+                            std::memory_order_relaxed);
     failed_ = false;
     error_ = nullptr;
     active_ = static_cast<int>(workers_.size());

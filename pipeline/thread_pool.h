@@ -1,17 +1,45 @@
 // A fixed pool of worker threads, started once per Pipeline and reused for every draw.
 // parallel_for hands out indices dynamically; determinism comes from what the caller does
 // with an index (one screen tile, one chunk of vertices), never from which thread runs it.
+// Indices are handed out band first: worker w takes [n*w/W, n*(w+1)/W) from its front, then
+// steals from the back of the other bands. Consecutive indices (neighbouring rows, tiles,
+// primitives) so stay with one thread loop after loop and their cache lines with one core:
+// with plain first-come order, two threads on two cores spent 1.3x the CPU of one thread on
+// the same frame (bench/RESULTS.md, issue 8 target 3).
 #pragma once
 
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
+#include <memory>
 #include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 namespace penumbra {
+
+// A band of task indices [front, back), taken from the front by its owner and from the back
+// by thieves; one 64-bit word, so a claim is one compare-and-swap. Padded to a cache line so
+// two bands' claims never share one.
+struct alignas(64) TaskBand {
+  std::atomic<std::uint64_t> range{0};
+  static std::uint64_t pack(std::uint32_t front, std::uint32_t back) { return std::uint64_t{back} << 32 | front; }
+  // Claims one index: the front one when `own`, else the back one. False when empty.
+  bool claim(bool own, std::size_t& task) {
+    std::uint64_t cur = range.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::uint32_t f = static_cast<std::uint32_t>(cur), b = static_cast<std::uint32_t>(cur >> 32);
+      if (f >= b) return false;
+      const std::uint64_t next = own ? pack(f + 1, b) : pack(f, b - 1);
+      if (range.compare_exchange_weak(cur, next, std::memory_order_relaxed)) {
+        task = own ? f : b - 1;
+        return true;
+      }
+    }
+  }
+};
 
 class ThreadPool {
  public:
@@ -32,13 +60,14 @@ class ThreadPool {
  private:
   void worker_loop(int id);
   void run_items(int worker);
+  void run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
   const std::function<void(std::size_t, int)>* job_ = nullptr;
   std::size_t job_size_ = 0;
-  std::atomic<std::size_t> next_{0};
+  std::unique_ptr<TaskBand[]> bands_;   // one per thread (size())
   std::atomic<bool> failed_{false};
   std::exception_ptr error_;
   std::size_t generation_ = 0;

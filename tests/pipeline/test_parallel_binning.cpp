@@ -175,8 +175,8 @@ TEST(ParallelBinning, TaskBandsHandOutEveryItemExactlyOnce) {
                                                  std::vector<std::uint32_t>{0, 0, 0, 7}, std::vector<std::uint32_t>{0, 3000, 3000}}) {
     const int bands_n = static_cast<int>(cuts.size()) - 1;
     const std::uint32_t items = cuts.back();
-    std::vector<detail::TaskBand> bands(static_cast<std::size_t>(bands_n));
-    for (int b = 0; b < bands_n; ++b) bands[static_cast<std::size_t>(b)].range.store(detail::TaskBand::pack(cuts[b], cuts[b + 1]));
+    std::vector<TaskBand> bands(static_cast<std::size_t>(bands_n));
+    for (int b = 0; b < bands_n; ++b) bands[static_cast<std::size_t>(b)].range.store(TaskBand::pack(cuts[b], cuts[b + 1]));
     std::vector<std::atomic<int>> claimed(items);
     std::atomic<std::uint32_t> calls{0};
     std::atomic<int> missed{0};
