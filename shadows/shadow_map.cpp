@@ -93,16 +93,18 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
   // (bench/RESULTS.md); swapping storage is O(1) and gives the same texels.
   const bool swap = map_holds_depth_ && map_.width() == depth_fb_.width() && map_.height() == depth_fb_.height();
   // Swapped back however the pass ends (a draw may throw on bad input): map_ then again holds
-  // depth_fb_'s contents, whatever the pass managed to draw.
+  // depth_fb_'s contents, whatever the pass managed to draw. Constructed once and never
+  // copied: assigning it from a braced temporary made Clang run the temporary's destructor,
+  // a second swap at once (GCC 12 skips that destructor), and the pass drew into stale texels.
   struct SwapBack {
-    Texture2D* map = nullptr;
-    Framebuffer* fb = nullptr;
+    Texture2D* map;
+    Framebuffer* fb;
+    SwapBack(Texture2D* m, Framebuffer* f) : map(m), fb(f) { if (map) map->swap_depth(*fb); }
+    SwapBack(const SwapBack&) = delete;
+    SwapBack& operator=(const SwapBack&) = delete;
     ~SwapBack() { if (map) map->swap_depth(*fb); }
-  } swap_back;
-  if (swap) {
-    map_.swap_depth(depth_fb_);
-    swap_back = {&map_, &depth_fb_};
-  }
+  };
+  const SwapBack swap_back(swap ? &map_ : nullptr, &depth_fb_);
   depth_fb_.set_clear_touched_only(clear_touched_only_);
   p.clear_depth(depth_fb_, 1.0f);
   DrawState st;

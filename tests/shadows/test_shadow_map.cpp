@@ -326,7 +326,10 @@ TEST(ShadowMap, SwappedMapEqualsACopiedOneOverAnyFrameSequence) {
   // fresh technique's, whose only map pass is the copying one.
   auto scene_at = [](glm::vec3 caster) {
     scene::Scene s;
-    s.objects.push_back({scene::make_plane(8.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), true});
+    // The floor receives but does not cast, so the map holds only the two spheres and the
+    // tiles a frame touches change from frame to frame (a stale buffer would show).
+    s.objects.push_back({scene::make_plane(8.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+    s.objects.push_back({scene::make_sphere(0.3f, 24, 12), glm::translate(glm::mat4(1.0f), glm::vec3(-2.0f, 0.5f, -2.0f)), glm::vec3(0.5f), true});
     s.objects.push_back({scene::make_sphere(0.6f, 24, 12), glm::translate(glm::mat4(1.0f), caster), glm::vec3(0.5f), true});
     s.light.type = scene::LightType::Point;
     s.light.position = glm::vec3(0.5f, 6.0f, 1.0f);
