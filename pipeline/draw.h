@@ -1413,36 +1413,24 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     for (std::size_t i = 0; i < rtasks.d.size(); ++i) { rtasks.key[i] = work[i / per_tile] * per_tile + i % per_tile; rtasks.cost[i] = tile_cost_[work[i / per_tile]]; }
   }
   // Tile affinity: band w of the work list (equal estimated cost, whole tiles) belongs to
-  // worker w. parallel_for calls the task once per work item, each call claims exactly one
-  // item (its own band's front, else another band's back), and a call only finds every band
-  // empty if all items were claimed by other calls, which there are not enough of: so every
-  // item runs exactly once, whichever thread runs it.
+  // worker w, which takes from its front and then steals from the back of the others
+  // (ThreadPool::parallel_for with band cuts): a screen band stays with one thread draw after
+  // draw. Without it the pool's equal-count bands.
   const std::size_t ntasks = work.size() * per_tile;
   const bool affinity = options_.tile_affinity && !options_.largest_tiles_first && nworkers > 1 && ntasks > 1;
-  std::vector<TaskBand> bands(affinity ? static_cast<std::size_t>(nworkers) : 0);
+  std::vector<std::size_t> cuts(affinity ? static_cast<std::size_t>(nworkers) + 1 : 0);
   if (affinity) {
     std::uint64_t total = 0;
     for (const std::uint32_t ti : work) total += tile_cost_[ti] + 1;
-    std::size_t first = 0;
+    std::size_t last = 0;
     std::uint64_t acc = 0;
     for (int w = 0; w < nworkers; ++w) {
-      std::size_t last = first;
       const std::uint64_t goal = total * static_cast<std::uint64_t>(w + 1) / static_cast<std::uint64_t>(nworkers);
       while (last < work.size() && (w == nworkers - 1 || acc + tile_cost_[work[last]] + 1 <= goal)) acc += tile_cost_[work[last++]] + 1;
-      bands[static_cast<std::size_t>(w)].range.store(
-          TaskBand::pack(static_cast<std::uint32_t>(first * per_tile), static_cast<std::uint32_t>(last * per_tile)),
-          std::memory_order_relaxed);
-      first = last;
+      cuts[static_cast<std::size_t>(w) + 1] = last * per_tile;
     }
   }
-  pool_->parallel_for(ntasks, [&](std::size_t item, int worker) {
-    std::size_t wi = item;
-    if (affinity) {
-      bool got = false;
-      for (int k = 0; k < nworkers && !got; ++k) got = bands[static_cast<std::size_t>((worker + k) % nworkers)].claim(k == 0, wi);
-      assert(got && "every call of the raster task finds an unclaimed item");
-      if (!got) return;
-    }
+  const auto raster_task = [&](std::size_t wi, int worker) {
     const prof::TaskTimer busy(prof::kRaster, rtasks, wi);
     const std::uint32_t ti = work[wi / per_tile];
     const int tx = tx0 + static_cast<int>(ti % tw), ty = ty0 + static_cast<int>(ti / tw);
@@ -1470,7 +1458,9 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
         else detail::raster_point_in_tile(ch.points[i], tile, st.raster.point_size, stage);
       }
     }
-  });
+  };
+  if (affinity) pool_->parallel_for(std::span<const std::size_t>(cuts), raster_task);
+  else pool_->parallel_for(ntasks, raster_task);
   prof_t = prof::lap(prof::kRaster, prof_t);
   rtasks.finish(prof::kRaster);
   for (const auto& w : wstats) stats += w;

@@ -2,6 +2,8 @@
 #include "pipeline/thread_pool.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 namespace penumbra {
 
@@ -75,15 +77,36 @@ void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_
   }
 }
 
-void ThreadPool::run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f) {
+void ThreadPool::parallel_for(std::span<const std::size_t> cuts, const std::function<void(std::size_t, int)>& f) {
+  const std::size_t W = static_cast<std::size_t>(size());
+  if (cuts.size() != W + 1 || cuts[0] != 0)
+    throw std::invalid_argument("ThreadPool::parallel_for: " + std::to_string(cuts.size()) + " band cuts for " + std::to_string(W) +
+                                " threads; it takes one more than there are threads, the first 0");
+  for (std::size_t w = 0; w < W; ++w)
+    if (cuts[w + 1] < cuts[w])
+      throw std::invalid_argument("ThreadPool::parallel_for: band cut " + std::to_string(w + 1) + " (" + std::to_string(cuts[w + 1]) +
+                                  ") is below cut " + std::to_string(w) + " (" + std::to_string(cuts[w]) + ")");
+  const std::size_t n = cuts[W];
+  if (n > 0xFFFFFFFFu)
+    throw std::invalid_argument("ThreadPool::parallel_for: " + std::to_string(n) + " items in bands; at most 2^32 - 1");
+  if (n == 0) return;
+  if (workers_.empty() || n == 1) {
+    for (std::size_t i = 0; i < n; ++i) f(i, 0);
+    return;
+  }
+  run_bands(n, f, cuts.data());
+}
+
+void ThreadPool::run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f, const std::size_t* cuts) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     job_ = &f;
     job_size_ = n;
     const std::size_t W = static_cast<std::size_t>(size());
-    for (std::size_t w = 0; w < W; ++w)
-      bands_[w].range.store(TaskBand::pack(static_cast<std::uint32_t>(n * w / W), static_cast<std::uint32_t>(n * (w + 1) / W)),
-                            std::memory_order_relaxed);
+    for (std::size_t w = 0; w < W; ++w) {
+      const std::size_t front = cuts ? cuts[w] : n * w / W, back = cuts ? cuts[w + 1] : n * (w + 1) / W;
+      bands_[w].range.store(TaskBand::pack(static_cast<std::uint32_t>(front), static_cast<std::uint32_t>(back)), std::memory_order_relaxed);
+    }
     failed_ = false;
     error_ = nullptr;
     active_ = static_cast<int>(workers_.size());

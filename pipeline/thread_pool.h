@@ -15,6 +15,7 @@
 #include <memory>
 #include <functional>
 #include <mutex>
+#include <span>
 #include <thread>
 #include <vector>
 
@@ -54,13 +55,19 @@ class ThreadPool {
   // Runs f(i, worker) for i in [0, n), worker in [0, size()); returns when all are done.
   // An exception thrown by f is rethrown here (the first one; the rest of the work stops).
   void parallel_for(std::size_t n, const std::function<void(std::size_t, int)>& f);
+  // The same over [0, cuts.back()), with worker w's own band [cuts[w], cuts[w + 1]) in place of
+  // the equal counts: for a caller that knows its items' costs (the raster phase cuts by
+  // estimated tile cost). cuts holds size() + 1 non-decreasing indices from 0, the last below
+  // 2^32; anything else is std::invalid_argument. With one thread the items run in order.
+  void parallel_for(std::span<const std::size_t> cuts, const std::function<void(std::size_t, int)>& f);
 
   static int default_threads();
 
  private:
   void worker_loop(int id);
   void run_items(int worker);
-  void run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f);
+  // cuts: nullptr for equal bands, else size() + 1 band bounds (checked by the caller).
+  void run_bands(std::size_t n, const std::function<void(std::size_t, int)>& f, const std::size_t* cuts = nullptr);
 
   std::vector<std::thread> workers_;
   std::mutex mutex_;

@@ -167,10 +167,10 @@ TEST(ParallelBinning, SubmissionOrderForAnyThreadCountAndChunking) {
 }
 
 TEST(ParallelBinning, TaskBandsHandOutEveryItemExactlyOnce) {
-  // PipelineOptions::tile_affinity: each call of the raster task claims one item, from the
-  // front of its own worker's band, else from the back of another band. Under contention
-  // (more threads than bands' owners, empty and one-item bands) every item is claimed once,
-  // and each call that comes finds one while items remain.
+  // The claim behind PipelineOptions::tile_affinity and every ThreadPool::parallel_for: one
+  // item from the front of the claimer's own band, else from the back of another band. Under
+  // contention (more threads than bands' owners, empty and one-item bands) every item is
+  // claimed once, and each claim made while items remain finds one.
   for (const std::vector<std::uint32_t>& cuts : {std::vector<std::uint32_t>{0, 5000, 5001, 5001, 9000, 12000},
                                                  std::vector<std::uint32_t>{0, 0, 0, 7}, std::vector<std::uint32_t>{0, 3000, 3000}}) {
     const int bands_n = static_cast<int>(cuts.size()) - 1;
