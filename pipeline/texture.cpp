@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -59,6 +60,17 @@ TextureFormat texture_format_of(ColorFormat f) {
   throw std::invalid_argument("unknown colour format");
 }
 
+// Runs f(y0, y1) over bands of 64 rows [y0, y1) covering [0, height): on `par` when given and
+// there is more than one band, else in order. The bands are disjoint, so any order and any
+// thread write the same bytes. (A 2048-wide depth map: 512 KiB per band, 32 bands.)
+void for_row_bands(std::size_t height, const ParallelFor* par, const std::function<void(std::size_t, std::size_t)>& f) {
+  constexpr std::size_t kBandRows = 64;
+  const std::size_t bands = (height + kBandRows - 1) / kBandRows;
+  const auto band = [&](std::size_t b) { f(b * kBandRows, std::min(height, (b + 1) * kBandRows)); };
+  if (par && bands > 1) (*par)(bands, band);
+  else for (std::size_t b = 0; b < bands; ++b) band(b);
+}
+
 }  // namespace
 
 Texture2D::Texture2D(TextureFormat format, int width, int height)
@@ -103,17 +115,10 @@ void Texture2D::copy_depth(const Framebuffer& fb, const ParallelFor* par) {
   // buffer is finite and in [0, 1] by contract 3 (clears clamp, fragments pass
   // finalize_depth), so no texel needs sanitizing; Debug builds check that nobody broke it.
   const std::vector<float>& src = fb.depth_data();
-  // Bands of 64 rows (a 2048-wide map: 512 KiB each, 32 bands), disjoint, so any order and
-  // any thread copies the same bytes.
-  constexpr std::size_t kBandRows = 64;
-  const std::size_t W = static_cast<std::size_t>(width_), H = static_cast<std::size_t>(height_);
-  const std::size_t bands = (H + kBandRows - 1) / kBandRows;
-  auto band = [&](std::size_t b) {
-    const std::size_t y0 = b * kBandRows, rows = std::min(kBandRows, H - y0);
-    std::memcpy(data_.data() + y0 * W, src.data() + y0 * W, rows * W * sizeof(float));
-  };
-  if (par && bands > 1) (*par)(bands, band);
-  else for (std::size_t b = 0; b < bands; ++b) band(b);
+  const std::size_t W = static_cast<std::size_t>(width_);
+  for_row_bands(static_cast<std::size_t>(height_), par, [&](std::size_t y0, std::size_t y1) {
+    std::memcpy(data_.data() + y0 * W, src.data() + y0 * W, (y1 - y0) * W * sizeof(float));
+  });
 #ifndef NDEBUG
   for (const float d : src) assert(std::isfinite(d) && "contract 3: the depth buffer holds no NaN or Inf");
 #endif
@@ -140,15 +145,11 @@ void Texture2D::copy_color(const ColorTarget& target, const ParallelFor* par) {
   const TextureFormat f = texture_format_of(target.format());
   if (format_ != f || width_ != target.width() || height_ != target.height())
     *this = Texture2D(f, target.width(), target.height());
-  // Bands of 64 rows, disjoint: any order and any thread convert the same bytes. RGBA8 is
-  // widened to [0, 1] floats; float targets are finite by contract 3, sanitized anyway so a
-  // texture never carries NaN into a sampler.
-  constexpr std::size_t kBandRows = 64;
+  // RGBA8 is widened to [0, 1] floats; float targets are finite by contract 3, sanitized anyway
+  // so a texture never carries NaN into a sampler.
   const std::size_t row = static_cast<std::size_t>(width_) * static_cast<std::size_t>(channels_);
-  const std::size_t H = static_cast<std::size_t>(height_);
-  const std::size_t bands = (H + kBandRows - 1) / kBandRows;
-  auto band = [&](std::size_t b) {
-    const std::size_t i0 = b * kBandRows * row, i1 = std::min(H, (b + 1) * kBandRows) * row;
+  for_row_bands(static_cast<std::size_t>(height_), par, [&](std::size_t y0, std::size_t y1) {
+    const std::size_t i0 = y0 * row, i1 = y1 * row;
     if (target.format() == ColorFormat::RGBA8) {
       const std::uint8_t* src = target.rgba8().data();
       for (std::size_t i = i0; i < i1; ++i) data_[i] = static_cast<float>(src[i]) * kInv255;
@@ -156,9 +157,7 @@ void Texture2D::copy_color(const ColorTarget& target, const ParallelFor* par) {
       const float* src = target.floats().data();
       for (std::size_t i = i0; i < i1; ++i) data_[i] = sanitize(src[i]);
     }
-  };
-  if (par && bands > 1) (*par)(bands, band);
-  else for (std::size_t b = 0; b < bands; ++b) band(b);
+  });
 }
 
 TextureCube::TextureCube(TextureFormat format, int size) {
