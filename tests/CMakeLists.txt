@@ -13,6 +13,19 @@ target_link_libraries(penumbra_test_support PUBLIC penumbra::pipeline GTest::gte
 target_compile_definitions(penumbra_test_support PUBLIC
   PENUMBRA_GOLDEN_DIR="${PENUMBRA_GOLDEN_DIR}" PENUMBRA_TEST_OUT_DIR="${PENUMBRA_TEST_OUT_DIR}")
 
+# One precompiled header for every test executable: GoogleTest and pipeline/draw.h (the draw
+# template, glm and the pipeline headers) are parsed once instead of in each of the ~50 test
+# sources (measured in bench/RESULTS.md, "CI build time"). The header is built by a small object
+# library with the same compile flags as the tests (REUSE_FROM needs identical flags; GCC warns
+# with -Winvalid-pch and parses the headers normally if they ever differ). A test whose first
+# #include is not <gtest/gtest.h> includes its own header first on purpose (it compiles alone);
+# it keeps that check and is built without the precompiled header.
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_owner.cpp
+  CONTENT "// Owner of the tests' precompiled header (tests/CMakeLists.txt).\n")
+add_library(penumbra_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch_owner.cpp)
+target_link_libraries(penumbra_test_pch PRIVATE penumbra_test_support GTest::gtest_main)
+target_precompile_headers(penumbra_test_pch PRIVATE <gtest/gtest.h> "${PROJECT_SOURCE_DIR}/pipeline/draw.h")
+
 # Each folder's tests link the library they test.
 set(TEST_LIBS_pipeline penumbra::pipeline)
 set(TEST_LIBS_scene penumbra::scene)
@@ -23,6 +36,12 @@ foreach(dir pipeline scene shadows app)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
+    file(STRINGS ${src} first_include REGEX "^#include" LIMIT_COUNT 1)
+    if(first_include MATCHES "gtest/gtest.h")
+      target_precompile_headers(${name} REUSE_FROM penumbra_test_pch)
+    else()
+      set_source_files_properties(${src} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+    endif()
     target_link_libraries(${name} PRIVATE penumbra_test_support ${TEST_LIBS_${dir}} GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
   endforeach()
