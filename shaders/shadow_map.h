@@ -55,7 +55,7 @@ struct ShadowReceiverVS {
 // plus the receiver plane's depth gradient d(ref)/d(uv) (Isidoro 2006, "receiver plane depth
 // bias") from the quad's screen-space derivatives, so every filter tap compares against the
 // receiver's own plane instead of the fragment's single depth (no acne under wide kernels).
-// The gradient costs three more projections and two divisions per fragment, so a policy
+// The gradient costs three more projections and two divisions per quad (ShadowQuadShare), so a policy
 // that says needs_receiver_plane() == false (all its taps sit at uv itself) gets dref_duv = 0
 // (receiver_plane_quad below); a policy without that member always gets the gradient.
 struct ShadowCoord {
@@ -81,30 +81,72 @@ const Quad<V>* receiver_plane_quad(const Policy& policy, const Quad<V>& quad) {
     return &quad;
 }
 
+// d(ref)/d(uv) of the plane through the quad's lanes 0, 1, 2 in shadow-map space (uvz each).
+inline glm::vec2 receiver_plane_gradient(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2) {
+  const glm::vec3 dx = p1 - p0, dy = p2 - p0;
+  // Solve [du dv] * g = dz for g = dz/duv from the two screen directions.
+  const float det = dx.x * dy.y - dx.y * dy.x;
+  if (std::abs(det) > 1e-20f) {
+    const float gu = (dx.z * dy.y - dy.z * dx.y) / det;
+    const float gv = (dy.z * dx.x - dx.z * dy.x) / det;
+    // A plane nearly edge-on to the light has huge gradients: cap them (the polygon
+    // offset handles that case) so far taps cannot flip to lit.
+    const float cap = 64.0f;
+    if (std::isfinite(gu) && std::isfinite(gv)) return glm::clamp(glm::vec2(gu, gv), -cap, cap);
+  }
+  return glm::vec2(0.0f);
+}
+
+// The part of shadow_coord that is the same for the four lanes of a quad: the projections of
+// lanes 0, 1 and 2 and the receiver-plane gradient through them. The shadow shaders keep one
+// per quad (FS::QuadShared, the pipeline's per-quad scratch, pipeline/draw.h): the first lane
+// that needs it fills it, the others read it, so a lit quad makes 4 projections and 1
+// gradient instead of 16 and 4 (issue 8). The same floats: project_to_shadow_map and
+// receiver_plane_gradient are pure functions of the lanes, so a lane reading them gets the
+// bits it would have computed.
+struct ShadowQuadShare {
+  bool filled = false;
+  bool in_map[3] = {false, false, false};   // project_to_shadow_map's result, lanes 0, 1, 2
+  glm::vec3 p[3]{};
+  glm::vec2 dref_duv{0.0f};
+
+  template <class V>
+  void fill(const Quad<V>& quad) {
+    if (filled) return;
+    filled = true;
+    for (int k = 0; k < 3; ++k) in_map[k] = project_to_shadow_map(quad.lane[k].light_clip, p[k]);
+    if (in_map[0] && in_map[1] && in_map[2]) dref_duv = receiver_plane_gradient(p[0], p[1], p[2]);
+  }
+};
+
+// `quad` null: no gradient (dref_duv = 0). `share` (optional, needs `quad`): the quad's
+// ShadowQuadShare, filled here if no lane has yet; when `in` is the quad's own lane 0, 1 or 2
+// (the object quad->lane[quad->index], as the pipeline passes it) its projection is read
+// from there too.
 template <class V>
-ShadowCoord shadow_coord(const V& in, const Quad<V>* quad) {
+ShadowCoord shadow_coord(const V& in, const Quad<V>* quad, ShadowQuadShare* share = nullptr) {
   ShadowCoord sc;
   glm::vec3 p;
-  if (!project_to_shadow_map(in.light_clip, p)) return sc;
+  if (share && quad && quad->index < 3 && &in == &quad->lane[quad->index]) {
+    share->fill(*quad);
+    if (!share->in_map[quad->index]) return sc;
+    p = share->p[quad->index];
+  } else if (!project_to_shadow_map(in.light_clip, p)) {
+    return sc;
+  }
   sc.inside = p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f;
   sc.uv = glm::vec2(p);
   sc.ref = std::clamp(p.z, 0.0f, 1.0f);
   sc.light_depth = in.light_depth;
   if (quad) {
-    glm::vec3 p1, p2, p0;
-    if (project_to_shadow_map(quad->lane[0].light_clip, p0) && project_to_shadow_map(quad->lane[1].light_clip, p1) &&
-        project_to_shadow_map(quad->lane[2].light_clip, p2)) {
-      const glm::vec3 dx = p1 - p0, dy = p2 - p0;
-      // Solve [du dv] * g = dz for g = dz/duv from the two screen directions.
-      const float det = dx.x * dy.y - dx.y * dy.x;
-      if (std::abs(det) > 1e-20f) {
-        const float gu = (dx.z * dy.y - dy.z * dx.y) / det;
-        const float gv = (dy.z * dx.x - dx.z * dy.x) / det;
-        // A plane nearly edge-on to the light has huge gradients: cap them (the polygon
-        // offset handles that case) so far taps cannot flip to lit.
-        const float cap = 64.0f;
-        if (std::isfinite(gu) && std::isfinite(gv)) sc.dref_duv = glm::clamp(glm::vec2(gu, gv), -cap, cap);
-      }
+    if (share) {
+      share->fill(*quad);
+      sc.dref_duv = share->dref_duv;
+    } else {
+      glm::vec3 p1, p2, p0;
+      if (project_to_shadow_map(quad->lane[0].light_clip, p0) && project_to_shadow_map(quad->lane[1].light_clip, p1) &&
+          project_to_shadow_map(quad->lane[2].light_clip, p2))
+        sc.dref_duv = receiver_plane_gradient(p0, p1, p2);
     }
   }
   return sc;
@@ -322,6 +364,16 @@ struct ShadowedLambertFS {
   glm::vec3 ambient{0.1f};
   bool reject_facing_away = true;   // light-facing rejection (shadowed_lambert)
 
+  using QuadShared = ShadowQuadShare;   // the pipeline's per-quad scratch (pipeline/draw.h)
+  FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q,
+                            ShadowQuadShare& share) const {
+    return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
+                            reject_facing_away, [&] {
+                              const Quad<ShadowReceiverVaryings>* rq = receiver_plane_quad(visibility, q);
+                              return visibility(shadow_coord(in, rq, rq ? &share : nullptr));
+                            });
+  }
+  // The same fragment without a quad to share with: every lane projects for itself.
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
     return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
