@@ -30,6 +30,7 @@
 #include <span>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -545,6 +546,30 @@ struct FragmentStage {
   std::vector<RecordedFragment>* watched = nullptr;
   DrawStats* stats;
   HizContext* hiz = nullptr;   // non-null when hierarchical depth may skip blocks of this draw
+  // Per output t: the target it writes, or null (t >= targets, no attachment t, or its colour
+  // mask empty: write_color would write nothing). Set by bind_targets, once per task.
+  std::array<ColorTarget*, kMaxColorTargets> color_target{};
+
+  void bind_targets() {
+    for (int t = 0; t < kMaxColorTargets; ++t)
+      color_target[t] = t < targets && fb->has_color(t) && st->color_mask[t].any() ? &fb->color(t) : nullptr;
+  }
+
+  // The colour writes of a passing fragment, output by output as write_color does them, with
+  // the output index a constant (a fold over kOutputs, not a loop to `targets`): so GCC keeps
+  // the shader's returned colours in registers, where a loop indexed at run time made it store
+  // the shader's FragmentOutput to the stack and load it back as a whole (a store-forwarding
+  // stall after every lit-pass shader call: ~25 % of fragment_impl's samples; issue 8).
+  template <int T>
+  PENUMBRA_HOT_INLINE void write_output(int x, int y, const glm::vec4& c) {
+    if (ColorTarget* ct = color_target[T])
+      if (write_color_to(*ct, *st, T, x, y, c)) ++stats->values_sanitized;
+  }
+  template <int... T>
+  PENUMBRA_HOT_INLINE void write_colors(std::integer_sequence<int, T...>, int x, int y,
+                                        const std::array<glm::vec4, kMaxColorTargets>& c) {
+    (write_output<T>(x, y, c[T]), ...);
+  }
 
   // One covered fragment. `quad` is null unless the shader takes derivatives; `shared` is
   // the quad's scratch (fs_shares_quad), null unless the shader has one.
@@ -620,8 +645,7 @@ struct FragmentStage {
       }
     }
     ++stats->fragments_passed;
-    for (int t = 0; t < targets; ++t)
-      if (fb->has_color(t) && write_color(*fb, *st, t, x, y, s.color[t])) ++stats->values_sanitized;
+    write_colors(std::make_integer_sequence<int, std::min(kOutputs, kMaxColorTargets)>{}, x, y, s.color);
     if (watching) rf.written = true;
     finish();
   }
@@ -1491,6 +1515,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.early = early;
     stage.fast_no_shader = options_.fast_no_shader && early && !watching;
     stage.targets = Stage::kOutputs;
+    stage.bind_targets();
     stage.stats = &wstats[static_cast<std::size_t>(worker)];
     stage.hiz = hiz.cache ? &hiz : nullptr;
     if (watching) { stage.watch = *rec->pixel; stage.watched = &watched[ti]; }

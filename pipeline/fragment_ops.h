@@ -137,12 +137,15 @@ inline glm::vec4 blend(const BlendState& b, glm::vec4 s, glm::vec4 d, glm::vec4 
 
 // Blends (where enabled) and writes one colour output to target t under its write mask.
 // Returns true when a NaN / Inf value had to be sanitized (contract 3).
+// write_color on target t = `ct` already looked up, its mask known to be non-empty.
+PENUMBRA_HOT_INLINE bool write_color_to(ColorTarget& ct, const DrawState& st, int t, int x, int y, glm::vec4 c) {
+  if (st.blend[t].enable) c = blend(st.blend[t], c, ct.load(x, y), st.blend_constant, ct.format() == ColorFormat::RGBA8);
+  return ct.store(x, y, c, st.color_mask[t]);
+}
 PENUMBRA_HOT_INLINE bool write_color(Framebuffer& fb, const DrawState& st, int t, int x, int y, glm::vec4 c) {
   ColorTarget& ct = fb.color(t);
-  const ColorMask m = st.color_mask[t];
-  if (!m.any()) return false;
-  if (st.blend[t].enable) c = blend(st.blend[t], c, ct.load(x, y), st.blend_constant, ct.format() == ColorFormat::RGBA8);
-  return ct.store(x, y, c, m);
+  if (!st.color_mask[t].any()) return false;
+  return write_color_to(ct, st, t, x, y, c);
 }
 
 // Final fragment depth: clamped to [0, 1] for the D32F buffer (GL 4.6 §13.8: depth values
