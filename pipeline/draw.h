@@ -205,13 +205,16 @@ template <class FS>
 struct fs_quad_shared<FS> { using type = typename FS::QuadShared; };
 template <class FS>
 using fs_quad_shared_t = typename fs_quad_shared<FS>::type;
+// (fs_quad_shared_t in the parameter list, not FS::QuadShared: Clang 14 makes a missing type
+// there a hard error rather than a false requirement.)
 template <class FS, class V>
-constexpr bool fs_shares_quad = requires(const FS& fs, const V& v, const FragCoord& f, const Quad<V>& q,
-                                         typename FS::QuadShared& s) { fs(v, f, q, s); };
+constexpr bool fs_shares_quad =
+    requires { typename FS::QuadShared; } &&
+    requires(const FS& fs, const V& v, const FragCoord& f, const Quad<V>& q, fs_quad_shared_t<FS>& s) { fs(v, f, q, s); };
 
 template <class FS, class V>
 auto fs_result_type() {
-  if constexpr (fs_shares_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>(), std::declval<typename FS::QuadShared&>()))>{};
+  if constexpr (fs_shares_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>(), std::declval<fs_quad_shared_t<FS>&>()))>{};
   else if constexpr (fs_takes_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>()))>{};
   else return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>()))>{};
 }
