@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -1059,4 +1060,98 @@ TEST(RasterRect, PipelineReusedAcrossFramebufferSizes) {
   expect_same_buffers(a1, ra1);
   expect_same_buffers(b1, rb1);
   expect_same_buffers(a2, ra2);
+}
+
+// =======================================================================================
+// The colour writes of a draw (FragmentStage::write_colors: one write per shader output with
+// a constant index, to the targets bound once per task) equal the reference per-fragment
+// operations (process_fragment / write_color): random target formats with absent targets,
+// write masks, blend states and constants, and shader outputs with NaN, +-Inf, negatives and
+// values above 1, over several draws that blend onto what the previous ones left, for shaders
+// returning FragmentOutput, glm::vec4 and std::optional<FragmentOutput> (discards), at 1 and 2
+// threads.
+
+namespace {
+
+// The outputs of pixel (x, y) in draw `seed`: a pure function, so the reference can rebuild them.
+FragmentOutput hashed_outputs(std::uint64_t seed, int x, int y) {
+  Rng r{seed ^ (static_cast<std::uint64_t>(x) * 0x9E3779B1ull) ^ (static_cast<std::uint64_t>(y) << 32)};
+  FragmentOutput o;
+  for (int t = 0; t < kMaxColorTargets; ++t)
+    for (int c = 0; c < 4; ++c) {
+      const std::uint64_t k = r.next_u64() % 16;
+      o.color[t][c] = k == 0 ? std::nanf("") : k == 1 ? INFINITY : k == 2 ? -INFINITY : r.range(-0.5f, 1.5f);
+    }
+  return o;
+}
+bool hashed_discard(std::uint64_t seed, int x, int y) { return Rng{seed * 31u + static_cast<std::uint64_t>(x * 7919 + y)}.next_u64() % 8 == 0; }
+
+struct HashedMrtFS {
+  std::uint64_t seed;
+  FragmentOutput operator()(const V&, const FragCoord& f) const { return hashed_outputs(seed, f.pixel.x, f.pixel.y); }
+};
+struct HashedVec4FS {
+  std::uint64_t seed;
+  glm::vec4 operator()(const V&, const FragCoord& f) const { return hashed_outputs(seed, f.pixel.x, f.pixel.y).color[0]; }
+};
+struct HashedDiscardFS {
+  std::uint64_t seed;
+  std::optional<FragmentOutput> operator()(const V&, const FragCoord& f) const {
+    if (hashed_discard(seed, f.pixel.x, f.pixel.y)) return std::nullopt;
+    return hashed_outputs(seed, f.pixel.x, f.pixel.y);
+  }
+};
+
+}  // namespace
+
+TEST(WritePath, RandomTargetsMasksAndBlendsEqualTheReferenceOperations) {
+  constexpr int W = 37, H = 29;   // not a multiple of the tile, block or quad size
+  const std::array<std::optional<ColorFormat>, 4> formats{ColorFormat::RGBA8, ColorFormat::RGBA32F, ColorFormat::R32F, std::nullopt};
+  for (std::uint64_t scene = 0; scene < 24; ++scene) {
+    Rng r{0x5EED0000u + scene};
+    FramebufferDesc d = desc(W, H);
+    for (int t = 0; t < kMaxColorTargets; ++t) d.color[static_cast<std::size_t>(t)] = formats[r.next_u64() % 4];
+    d.color[0] = formats[r.next_u64() % 3];   // target 0 always exists
+    const int shader = static_cast<int>(scene % 3);
+    for (const int threads : {1, 2}) {
+      SCOPED_TRACE(testing::Message() << "scene " << scene << ", shader " << shader << ", " << threads << " threads");
+      Framebuffer fb(d), ref(d);
+      for (int t = 0; t < kMaxColorTargets; ++t)
+        if (fb.has_color(t)) {
+          const glm::vec4 c(r.uniform(), r.uniform(), r.uniform(), r.uniform());
+          fb.clear_color(t, c);
+          ref.clear_color(t, c);
+        }
+      Pipeline p(options(threads));
+      for (int draw = 0; draw < 3; ++draw) {
+        DrawState st;
+        st.depth.test = false;
+        st.depth.write = false;
+        st.blend_constant = glm::vec4(r.uniform(), r.uniform(), r.uniform(), r.uniform());
+        for (int t = 0; t < kMaxColorTargets; ++t) {
+          st.color_mask[t].bits = static_cast<std::uint8_t>(r.next_u64() % 16);
+          BlendState& b = st.blend[t];
+          b.enable = r.next_u64() % 3 != 0;
+          b.equation_rgb = static_cast<BlendEquation>(r.next_u64() % 5);
+          b.equation_alpha = static_cast<BlendEquation>(r.next_u64() % 5);
+          b.src_rgb = static_cast<BlendFactor>(r.next_u64() % 14);
+          b.dst_rgb = static_cast<BlendFactor>(r.next_u64() % 14);
+          b.src_alpha = static_cast<BlendFactor>(r.next_u64() % 14);
+          b.dst_alpha = static_cast<BlendFactor>(r.next_u64() % 14);
+        }
+        const std::uint64_t seed = scene * 1000u + static_cast<std::uint64_t>(draw);
+        const std::vector<In> tri = fullscreen(0.0f);
+        if (shader == 0) draw_with(p, fb, st, tri, HashedMrtFS{seed});
+        else if (shader == 1) draw_with(p, fb, st, tri, HashedVec4FS{seed});
+        else draw_with(p, fb, st, tri, HashedDiscardFS{seed});
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x) {
+            if (shader == 2 && hashed_discard(seed, x, y)) continue;
+            const FragmentOutput o = hashed_outputs(seed, x, y);
+            process_fragment(ref, st, x, y, 0.5f, true, o.color.data(), shader == 1 ? 1 : kMaxColorTargets);
+          }
+      }
+      expect_same_buffers(fb, ref);
+    }
+  }
 }
