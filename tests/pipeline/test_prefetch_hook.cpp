@@ -12,23 +12,15 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
+#include "tests/support/clip_triangles.h"
 
 using namespace penumbra;
 
 namespace {
 
-struct Vtx {
-  glm::vec4 clip;
-};
-struct ColV {
-  glm::vec4 position;
-  glm::vec3 color;
-};
-struct ColorVS {
-  ColV operator()(const Vtx& v) const {
-    return {v.clip, glm::vec3(v.clip.x * 0.5f + 0.5f, v.clip.y * 0.5f + 0.5f, v.clip.z * 0.5f + 0.5f)};
-  }
-};
+using Vtx = testing_support::ClipVertex;
+using ColV = testing_support::ColorVaryings;
+using ColorVS = testing_support::ClipColorVS;
 
 // What the hint and the shader saw, in call order (one thread, so one order).
 struct Event {
@@ -72,41 +64,18 @@ struct PlainQuadFS {
 static_assert(detail::fs_prefetches<LoggingFS<false>, ColV> && detail::fs_prefetches<LoggingFS<true>, ColV>);
 static_assert(!detail::fs_prefetches<PlainFS, ColV> && !detail::fs_prefetches<PlainQuadFS, ColV>);
 
-std::vector<Vtx> random_triangles(int n, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> pos(-1.2f, 1.2f), size(0.02f, 0.6f), depth(-0.9f, 0.9f), w(0.5f, 2.0f);
-  std::vector<Vtx> v;
-  for (int i = 0; i < n; ++i) {
-    const float cx = pos(rng), cy = pos(rng), r = size(rng);
-    for (int k = 0; k < 3; ++k) {
-      const float ww = w(rng);
-      v.push_back({glm::vec4((cx + r * pos(rng)) * ww, (cy + r * pos(rng)) * ww, depth(rng) * ww, ww)});
-    }
-  }
-  return v;
-}
 
 template <class FS>
 Framebuffer render(const std::vector<Vtx>& tris, int threads, DrawStats* stats = nullptr) {
-  Framebuffer fb(97, 83);
-  fb.clear_color(0, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
-  Pipeline p(PipelineOptions{.threads = threads});
-  MeshView<Vtx> mesh;
-  mesh.vertices = tris;
-  DrawState st;   // depth test off: every covered lane is shaded
-  const DrawStats s = p.draw(fb, st, mesh, ColorVS{}, FS{});
-  if (stats) *stats = s;
-  return fb;
+  return testing_support::render_clip_triangles<FS>(tris, threads, stats);   // depth test off: every covered lane is shaded
 }
-
-bool same(const glm::vec3& a, const glm::vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+using testing_support::same_vec3;
 
 // The log is a sequence of groups, one per quad: k >= 1 hints, then k shader calls with the
 // same varyings in the same order.
 template <bool kQuad>
 void expect_hint_before_each_quad() {
-  const std::vector<Vtx> tris = random_triangles(60, 7u + (kQuad ? 1u : 0u));
+  const std::vector<Vtx> tris = testing_support::random_clip_triangles(60, 7u + (kQuad ? 1u : 0u));
   std::vector<Event> log;
   g_log = &log;
   DrawStats stats;
@@ -122,7 +91,7 @@ void expect_hint_before_each_quad() {
     ASSERT_LE(i + 2 * k, log.size());
     for (std::size_t l = 0; l < k; ++l) {
       ASSERT_FALSE(log[i + k + l].prefetch) << "event " << i + k + l;
-      ASSERT_TRUE(same(log[i + l].color, log[i + k + l].color)) << "lane " << l << " of the quad at event " << i;
+      ASSERT_TRUE(same_vec3(log[i + l].color, log[i + k + l].color)) << "lane " << l << " of the quad at event " << i;
     }
     i += 2 * k;
     shaded += k;
@@ -143,7 +112,7 @@ TEST(PrefetchHook, EveryCoveredLaneIsHintedBeforeItsQuadIsShadedWithDerivatives)
 }
 
 TEST(PrefetchHook, TheHintChangesNoByte) {
-  const std::vector<Vtx> tris = random_triangles(300, 11u);
+  const std::vector<Vtx> tris = testing_support::random_clip_triangles(300, 11u);
   auto bytes = [](const Framebuffer& fb) { return std::make_pair(fb.color(0).rgba8(), fb.color(0).floats()); };
   for (int threads : {1, 2}) {
     const auto hinted = bytes(render<LoggingFS<false>>(tris, threads)), plain = bytes(render<PlainFS>(tris, threads));

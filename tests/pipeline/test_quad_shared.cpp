@@ -14,23 +14,15 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
+#include "tests/support/clip_triangles.h"
 
 using namespace penumbra;
 
 namespace {
 
-struct Vtx {
-  glm::vec4 clip;
-};
-struct ColV {
-  glm::vec4 position;
-  glm::vec3 color;
-};
-struct ColorVS {
-  ColV operator()(const Vtx& v) const {
-    return {v.clip, glm::vec3(v.clip.x * 0.5f + 0.5f, v.clip.y * 0.5f + 0.5f, v.clip.z * 0.5f + 0.5f)};
-  }
-};
+using Vtx = testing_support::ClipVertex;
+using ColV = testing_support::ColorVaryings;
+using ColorVS = testing_support::ClipColorVS;
 
 // What a quad shares: a value of lanes 0, 1, 2 only (like the receiver-plane gradient), which
 // a lane would otherwise compute for itself.
@@ -78,38 +70,13 @@ static_assert(detail::fs_shares_quad<SharingFS, ColV> && !detail::fs_shares_quad
 static_assert(detail::FragmentStage<ColV, SharingFS>::kWantsQuad && detail::FragmentStage<ColV, SharingFS>::kSharesQuad);
 static_assert(std::is_same_v<detail::FragmentStage<ColV, PlainFS>::QuadShared, detail::NoQuadShared>);
 
-std::vector<Vtx> random_triangles(int n, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> pos(-1.2f, 1.2f), size(0.02f, 0.6f), depth(-0.9f, 0.9f), w(0.5f, 2.0f);
-  std::vector<Vtx> v;
-  for (int i = 0; i < n; ++i) {
-    const float cx = pos(rng), cy = pos(rng), r = size(rng);
-    for (int k = 0; k < 3; ++k) {
-      const float ww = w(rng);
-      v.push_back({glm::vec4((cx + r * pos(rng)) * ww, (cy + r * pos(rng)) * ww, depth(rng) * ww, ww)});
-    }
-  }
-  return v;
-}
 
+// render(verts, topology, threads, depth test): the shared hook-test scene's draw.
 template <class FS>
 Framebuffer render(const std::vector<Vtx>& verts, Topology topo, int threads, bool depth_test, DrawStats* stats = nullptr) {
-  Framebuffer fb(97, 83);
-  fb.clear_color(0, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
-  Pipeline p(PipelineOptions{.threads = threads});
-  MeshView<Vtx> mesh;
-  mesh.vertices = verts;
-  mesh.topology = topo;
-  DrawState st;
-  st.depth.test = depth_test;
-  st.raster.point_size = 3.0f;
-  const DrawStats s = p.draw(fb, st, mesh, ColorVS{}, FS{});
-  if (stats) *stats = s;
-  return fb;
+  return testing_support::render_clip_triangles<FS>(verts, threads, stats, topo, depth_test);
 }
-
-bool same(const glm::vec3& a, const glm::vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+using testing_support::same_vec3;
 
 }  // namespace
 
@@ -117,7 +84,7 @@ bool same(const glm::vec3& a, const glm::vec3& b) { return a.x == b.x && a.y == 
 // quad, of 1 .. 4 lanes that all see the same object, filled once, from the first lane, with
 // the value of their own quad; the next quad gets a fresh object (fills restarts at 0).
 TEST(QuadShared, OneFreshObjectPerQuadFilledOnceAndSeenByEveryLane) {
-  const std::vector<Vtx> tris = random_triangles(60, 21u);
+  const std::vector<Vtx> tris = testing_support::random_clip_triangles(60, 21u);
   std::vector<Use> uses;
   g_uses = &uses;
   DrawStats stats;
@@ -134,8 +101,8 @@ TEST(QuadShared, OneFreshObjectPerQuadFilledOnceAndSeenByEveryLane) {
       const Use& u = uses[i + l];
       ASSERT_EQ(u.fills, 1) << "use " << i + l;
       ASSERT_EQ(u.lanes, static_cast<int>(l) + 1) << "use " << i + l << ": not the object the quad's earlier lanes used";
-      ASSERT_TRUE(same(u.value, u.expected)) << "use " << i + l << ": a value of another quad";
-      ASSERT_TRUE(same(u.value, uses[i].value));
+      ASSERT_TRUE(same_vec3(u.value, u.expected)) << "use " << i + l << ": a value of another quad";
+      ASSERT_TRUE(same_vec3(u.value, uses[i].value));
     }
     i += k;
     ++groups;
@@ -146,7 +113,7 @@ TEST(QuadShared, OneFreshObjectPerQuadFilledOnceAndSeenByEveryLane) {
 // Lines and points have no neighbours: one fresh object per fragment.
 TEST(QuadShared, LinesAndPointsGetOneObjectPerFragment) {
   for (Topology topo : {Topology::Lines, Topology::Points}) {
-    const std::vector<Vtx> verts = random_triangles(40, 5u);
+    const std::vector<Vtx> verts = testing_support::random_clip_triangles(40, 5u);
     std::vector<Use> uses;
     g_uses = &uses;
     DrawStats stats;
@@ -157,7 +124,7 @@ TEST(QuadShared, LinesAndPointsGetOneObjectPerFragment) {
     for (const Use& u : uses) {
       ASSERT_EQ(u.fills, 1);
       ASSERT_EQ(u.lanes, 1);
-      ASSERT_TRUE(same(u.value, u.expected));
+      ASSERT_TRUE(same_vec3(u.value, u.expected));
     }
   }
 }
@@ -166,7 +133,7 @@ TEST(QuadShared, LinesAndPointsGetOneObjectPerFragment) {
 // run, so the first shaded lane can be any of the four) and off, 1 and 2 threads, triangles,
 // lines and points.
 TEST(QuadShared, SharingChangesNoByte) {
-  const std::vector<Vtx> tris = random_triangles(300, 13u);
+  const std::vector<Vtx> tris = testing_support::random_clip_triangles(300, 13u);
   auto bytes = [](const Framebuffer& fb) { return std::make_pair(fb.color(0).rgba8(), fb.color(0).floats()); };
   for (Topology topo : {Topology::Triangles, Topology::Lines, Topology::Points})
     for (bool depth : {false, true})
