@@ -69,7 +69,7 @@ shadows::ErrorMetrics truth_error(const Framebuffer& fb, const shadows::Visibili
 
 BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
   const shadows::PreparedScene ps = shadows::prepare(sc);
-  Pipeline p(PipelineOptions{.threads = cfg.threads});
+  Pipeline p(PipelineOptions{.threads = cfg.threads, .simd = cfg.simd});
   Framebuffer fb = shadows::make_frame_buffer(cfg.width, cfg.height);
   BenchRow row = time_frames(p, fb, ps, sc, cfg);
   if (cfg.truth) {
@@ -89,6 +89,7 @@ std::string to_json(const BenchRow& r) {
   j["scene"] = r.config.scene_name;
   j["res"] = std::to_string(r.config.width) + "x" + std::to_string(r.config.height);
   j["threads"] = r.config.threads;
+  j["simd"] = r.config.simd == Simd::Scalar ? "scalar" : "sse2";
   j["frames"] = r.config.frames;
   j["median_ms"] = r.median_ms;
   j["min_ms"] = r.min_ms;

@@ -19,6 +19,7 @@ struct BenchConfig {
   std::string scene_name = "bunny";
   int width = 640, height = 480;
   int threads = 2;
+  Simd simd = Simd::Sse2;  // lane width of lane fragment shaders (--simd)
   int frames = 5;          // timed frames (after one warm-up frame)
   bool truth = false;      // compare the visibility against the ray-traced ground truth
   int truth_samples = 1024;

@@ -8,6 +8,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,10 +45,20 @@ struct SceneArgs {
   std::string floor = "auto";
 };
 
+// --simd: the lane width of lane fragment shaders (PipelineOptions::simd); the same bytes either way.
+const std::map<std::string, Simd> kSimdNames = {{"scalar", Simd::Scalar}, {"sse2", Simd::Sse2}};
+
+void add_simd_option(CLI::App* cmd, std::string& simd) {
+  cmd->add_option("--simd", simd, "Lane width of the fragment shaders: scalar (one fragment per call) or sse2 (a 2x2 quad per call)")
+      ->check(CLI::IsMember({"scalar", "sse2"}))
+      ->capture_default_str();
+}
+
 struct RenderArgs {
   SceneArgs scene;
   std::string res = "640x480";
   int threads = 0;
+  std::string simd = "sse2";
   std::string out = "out/render.png";
   app::AlgoArgs algo;
   std::string visibility;   // R32F EXR of the visibility term
@@ -59,6 +70,7 @@ struct BenchArgs {
   SceneArgs scene;
   std::string res = "640x480";
   int threads = 2;
+  std::string simd = "sse2";
   int frames = 5;
   bool truth = false;
   int truth_samples = 1024;
@@ -136,7 +148,7 @@ int run_render(const RenderArgs& a) {
   const app::Resolution r = app::parse_resolution(a.res);
   const scene::Scene sc = load(a.scene);
   const shadows::PreparedScene ps = shadows::prepare(sc);
-  Pipeline pipeline(PipelineOptions{.threads = a.threads});
+  Pipeline pipeline(PipelineOptions{.threads = a.threads, .simd = kSimdNames.at(a.simd)});
   Framebuffer fb = shadows::make_frame_buffer(r.width, r.height);
   shadows::FrameOptions fo;
   fo.width = r.width;
@@ -253,6 +265,7 @@ int run_bench(const BenchArgs& a) {
   c.width = r.width;
   c.height = r.height;
   c.threads = a.threads;
+  c.simd = kSimdNames.at(a.simd);
   c.frames = a.frames;
   c.truth = a.truth;
   c.truth_samples = a.truth_samples;
@@ -356,6 +369,7 @@ int main(int argc, char** argv) {
   render->add_option("--res", ra.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
   render->add_option("--threads", ra.threads, "Worker threads (default: all hardware threads)")
       ->check(CLI::Range(1, 256));
+  add_simd_option(render, ra.simd);
   render->add_option("--out", ra.out, "Output PNG path")->capture_default_str();
   app::add_algo_options(render, ra.algo);
   render->add_option("--visibility", ra.visibility, "Also write the visibility term as an R32F EXR");
@@ -369,6 +383,7 @@ int main(int argc, char** argv) {
   add_scene_options(bench, ba.scene);
   bench->add_option("--res", ba.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
   bench->add_option("--threads", ba.threads, "Worker threads")->check(CLI::Range(1, 256))->capture_default_str();
+  add_simd_option(bench, ba.simd);
   bench->add_option("--frames", ba.frames, "Timed frames after one warm-up frame")->check(CLI::Range(1, 10000))->capture_default_str();
   bench->add_flag("--truth", ba.truth, "Compare the visibility with the ray-traced ground truth");
   bench->add_option("--truth-samples", ba.truth_samples, "Ground-truth rays per pixel")->check(CLI::Range(1, 65536))->capture_default_str();

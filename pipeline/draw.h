@@ -6,7 +6,8 @@
 //   struct FS { R operator()(const In&, const FragCoord&) const; };     // or (In, FragCoord, Quad<In>)
 //                                                // or (In, FragCoord, Quad<In>, FS::QuadShared&)
 // where R is void (no colour), glm::vec4, FragmentOutput, or std::optional of either
-// (nullopt = discard). A fragment shader that writes gl_FragDepth returns FragmentOutput and
+// (nullopt = discard); or a lane shader (pipeline/fragment_lanes.h), called once per 2x2 quad:
+//   struct FS { template <int N> std::array<lanes::Vec4<N>, T> shade(const FragmentLanes<In, N>&) const; }; A fragment shader that writes gl_FragDepth returns FragmentOutput and
 // declares `static constexpr bool writes_depth = true;`.
 //
 // Determinism (design contract 1): the front end runs in parallel chunks of consecutive
@@ -44,6 +45,7 @@
 #include "pipeline/clip.h"
 #include "pipeline/draw_profile.h"
 #include "pipeline/error.h"
+#include "pipeline/fragment_lanes.h"
 #include "pipeline/fragment_ops.h"
 #include "pipeline/framebuffer.h"
 #include "pipeline/geometry.h"
@@ -132,8 +134,15 @@ struct DrawStats {
 };
 
 // Skips are switchable (design contract 4); each has a test that the image is identical.
+// How a lane fragment shader (pipeline/fragment_lanes.h) is run: Scalar calls shade<1> once
+// per fragment (the reference); Sse2 calls shade<4> once per 2x2 quad, four lanes in one SSE2
+// register. The same bytes either way (tests/pipeline/test_fragment_lanes.cpp). Per-fragment
+// shaders are called once per fragment whatever this says.
+enum class Simd : std::uint8_t { Scalar, Sse2 };
+
 struct PipelineOptions {
   int threads = 0;                 // 0 = hardware concurrency
+  Simd simd = Simd::Sse2;          // lane width of lane fragment shaders
   bool early_tests = true;         // depth/stencil before the fragment shader where GL allows
   bool skip_empty_tiles = true;    // visit only tiles whose bin is non-empty
   bool skip_null_draws = true;     // no fragment work when colour, depth and stencil writes are all off
@@ -214,7 +223,8 @@ constexpr bool fs_shares_quad =
 
 template <class FS, class V>
 auto fs_result_type() {
-  if constexpr (fs_shares_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>(), std::declval<fs_quad_shared_t<FS>&>()))>{};
+  if constexpr (fs_has_lanes<FS, V>) return std::type_identity<FragmentOutput>{};   // colours from shade<N>
+  else if constexpr (fs_shares_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>(), std::declval<fs_quad_shared_t<FS>&>()))>{};
   else if constexpr (fs_takes_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>()))>{};
   else return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>()))>{};
 }
@@ -530,12 +540,17 @@ void emit_point(const DrawContext& ctx, const V& a, std::uint32_t prim_id, Front
 template <Varyings V, class FS>
 struct FragmentStage {
   using R = fs_result_t<FS, V>;
-  static constexpr int kOutputs = outputs_of<R>();
-  static constexpr bool kMayDiscard = is_optional<R>::value;
-  static constexpr bool kWritesDepth = fs_writes_depth<FS>();
-  static constexpr bool kSharesQuad = fs_shares_quad<FS, V>;
-  static constexpr bool kWantsQuad = fs_takes_quad<FS, V> || kSharesQuad;
-  static constexpr bool kPrefetches = fs_prefetches<FS, V>;
+  // A lane shader (pipeline/fragment_lanes.h) is preferred where a shader offers both forms.
+  static constexpr bool kLanes = fs_has_lanes<FS, V>;
+  static constexpr int kOutputs = [] {
+    if constexpr (kLanes) return std::min(lane_outputs_of<FS, V>(), kMaxColorTargets);
+    else return outputs_of<R>();
+  }();
+  static constexpr bool kMayDiscard = !kLanes && is_optional<R>::value;
+  static constexpr bool kWritesDepth = !kLanes && fs_writes_depth<FS>();
+  static constexpr bool kSharesQuad = !kLanes && fs_shares_quad<FS, V>;
+  static constexpr bool kWantsQuad = !kLanes && (fs_takes_quad<FS, V> || kSharesQuad);
+  static constexpr bool kPrefetches = !kLanes && fs_prefetches<FS, V>;
   using QuadShared = fs_quad_shared_t<FS>;   // NoQuadShared without the hook
 
   const FS* fs;
@@ -543,6 +558,7 @@ struct FragmentStage {
   Framebuffer* fb;
   bool early;                  // tests before the shader
   bool fast_no_shader = false; // PipelineOptions::fast_no_shader applies to this draw
+  bool scalar_lanes = false;   // PipelineOptions::simd == Simd::Scalar: shade<1> per fragment
   int targets;                 // colour targets to write (min of outputs and attachments)
   const DrawRecord* watch_rec; // non-null when one pixel is watched
   glm::ivec2 watch{-1, -1};
@@ -578,10 +594,20 @@ struct FragmentStage {
   // the quad's scratch (fs_shares_quad), null unless the shader has one.
   void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
                 const Quad<V>* quad, QuadShared* shared, const glm::vec3& bary) {
-    if (watched && x == watch.x && y == watch.y) [[unlikely]]
-      fragment_impl<true>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
-    else
-      fragment_impl<false>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
+    if constexpr (kLanes) {
+      // A line or point fragment: a quad of four copies of it (derivatives 0), lane 0 used.
+      std::array<V, 4> q;
+      q.fill(in);
+      float zs[4] = {z, z, z, z};
+      const float iws[4] = {inv_w, inv_w, inv_w, inv_w};
+      const glm::vec3 barys[4] = {bary, bary, bary, bary};
+      quad_lanes(x, y, 1u, q, zs, iws, front, prim, barys);
+    } else {
+      if (watched && x == watch.x && y == watch.y) [[unlikely]]
+        fragment_impl<true>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
+      else
+        fragment_impl<false>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
+    }
   }
 
   // kWatch: this is the recorded pixel; a template parameter so the common path carries no
@@ -651,6 +677,118 @@ struct FragmentStage {
     write_colors(std::make_integer_sequence<int, std::min(kOutputs, kMaxColorTargets)>{}, x, y, s.color);
     if (watching) rf.written = true;
     finish();
+  }
+
+  // A lane shader on one 2x2 quad at (qx, qy): lanes `mask` (bit l = pixel (qx + (l & 1),
+  // qy + (l >> 1))) with inputs q, window depths z, 1 / w and barycentrics per lane. The same
+  // per-fragment steps as fragment_impl (finalization, early tests, shading, late tests, colour
+  // writes, statistics, the watched pixel's record), with the shader called once for the lanes
+  // that passed the early tests (or once per such lane for Simd::Scalar). Within one primitive
+  // each pixel is met once and its tests and writes touch only its own pixel, so doing every
+  // lane's tests before the shader and every lane's writes after it changes no byte.
+  PENUMBRA_HOT_INLINE void quad_lanes(int qx, int qy, unsigned mask, const std::array<V, 4>& q, float z[4], const float iw[4],
+                                      bool front, std::uint32_t prim, const glm::vec3 bary[4]) {
+    const bool watch_here = watched && watch.x - qx >= 0 && watch.x - qx <= 1 && watch.y - qy >= 0 && watch.y - qy <= 1;
+    const int watch_lane = watch_here ? (watch.x - qx) | (watch.y - qy) << 1 : -1;
+    RecordedFragment rf;
+    auto watch_begin = [&](int l) {
+      if (l != watch_lane) return;
+      rf = RecordedFragment{};
+      rf.pixel = {qx + (l & 1), qy + (l >> 1)};
+      rf.primitive_id = prim;
+      rf.barycentric = bary[l];
+      rf.front_facing = front;
+    };
+    auto watch_finish = [&](int l) { if (l == watch_lane) watched->push_back(rf); };
+    unsigned active = 0;
+    for (int l = 0; l < 4; ++l) {
+      if (!(mask >> l & 1)) continue;
+      ++stats->fragments;
+      if (watch_here) [[unlikely]] watch_begin(l);
+      if (!finalize_depth(z[l], *st)) { ++stats->values_sanitized; continue; }
+      if (early) {
+        const TestOutcome o = depth_stencil_test(*fb, *st, qx + (l & 1), qy + (l >> 1), z[l], front);
+        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; }
+        if (o != TestOutcome::Pass) {
+          ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
+          watch_finish(l);
+          continue;
+        }
+        if constexpr (kOutputs == 0) {
+          ++stats->fragments_passed;
+          if (l == watch_lane) rf.written = true;
+          watch_finish(l);
+          continue;
+        }
+      }
+      active |= 1u << l;
+    }
+    if constexpr (kOutputs == 0) {
+      if (early) return;
+    }
+    if (!active) return;
+    // gl_FragCoord of the four lanes (inactive lanes' values are never used).
+    lanes::Vec4<4> coord;
+    lanes::Int<4> px, py;
+    for (int l = 0; l < 4; ++l) {
+      const int x = qx + (l & 1), y = qy + (l >> 1);
+      coord.x.set(l, static_cast<float>(x) + 0.5f);
+      coord.y.set(l, static_cast<float>(y) + 0.5f);
+      coord.z.set(l, z[l]);
+      coord.w.set(l, iw[l]);
+      px.set(l, x);
+      py.set(l, y);
+    }
+    std::array<glm::vec4, kMaxColorTargets> color[4]{};
+    stats->fragments_shaded += static_cast<std::uint64_t>((active & 1u) + (active >> 1 & 1u) + (active >> 2 & 1u) + (active >> 3 & 1u));
+    if (scalar_lanes) {
+      for (int l = 0; l < 4; ++l) {
+        if (!(active >> l & 1)) continue;
+        FragmentLanes<V, 1> f;
+        f.quad = &q;
+        f.first = l;
+        f.active = lanes::Mask<1>(true);
+        f.frag_coord = lanes::Vec4<1>(coord.lane(l));
+        f.pixel_x = lanes::Int<1>(px[l]);
+        f.pixel_y = lanes::Int<1>(py[l]);
+        f.front_facing = front;
+        f.primitive_id = prim;
+        const auto out = fs->template shade<1>(f);
+        for (int t = 0; t < kOutputs; ++t) color[l][static_cast<std::size_t>(t)] = out[static_cast<std::size_t>(t)].lane(0);
+      }
+    } else {
+      FragmentLanes<V, 4> f;
+      f.quad = &q;
+      f.first = 0;
+      f.active = lanes::Mask<4>::from_bits(active);
+      f.frag_coord = coord;
+      f.pixel_x = px;
+      f.pixel_y = py;
+      f.front_facing = front;
+      f.primitive_id = prim;
+      const auto out = fs->template shade<4>(f);
+      for (int l = 0; l < 4; ++l)
+        if (active >> l & 1)
+          for (int t = 0; t < kOutputs; ++t) color[l][static_cast<std::size_t>(t)] = out[static_cast<std::size_t>(t)].lane(l);
+    }
+    for (int l = 0; l < 4; ++l) {
+      if (!(active >> l & 1)) continue;
+      const int x = qx + (l & 1), y = qy + (l >> 1);
+      if (l == watch_lane) { rf.shaded = true; rf.color = color[l][0]; }
+      if (!early) {
+        const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z[l], front);
+        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; }
+        if (o != TestOutcome::Pass) {
+          ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
+          watch_finish(l);
+          continue;
+        }
+      }
+      ++stats->fragments_passed;
+      write_colors(std::make_integer_sequence<int, kOutputs>{}, x, y, color[l]);
+      if (l == watch_lane) rf.written = true;
+      watch_finish(l);
+    }
   }
 };
 
@@ -1023,6 +1161,23 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
                                     FragmentStage<V, FS>& stage) {
   const TriangleSetup& s = t.s;
   ++stage.stats->quads;
+  if constexpr (FragmentStage<V, FS>::kLanes) {
+    // Every lane interpolated (helper lanes too: a lane shader may read any lane of its quad).
+    std::array<V, 4> q;
+    float z[4], iw[4];
+    glm::vec3 bary[4];
+    for (int l = 0; l < 4; ++l) {
+      float lin[3], persp[3];
+      linear_barycentrics(s, e[l], lin);
+      perspective_weights(lin, s.inv_w, persp);
+      q[static_cast<std::size_t>(l)] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp, lin);
+      z[l] = interpolate_depth(s, lin);
+      iw[l] = lin[0] * s.inv_w[0] + lin[1] * s.inv_w[1] + lin[2] * s.inv_w[2];
+      bary[l] = glm::vec3(persp[0], persp[1], persp[2]);
+    }
+    stage.quad_lanes(qx, qy, mask, q, z, iw, s.front_facing, t.primitive_id, bary);
+    return;
+  }
   // Zeroed: only covered (or, for derivatives, all) lanes are computed and read, but GCC
   // cannot follow the mask and warns (-Wuninitialized) for all-flat varyings.
   float lin[4][3] = {}, persp[4][3] = {};
@@ -1505,6 +1660,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
     stage.fb = &fb;
     stage.early = early;
     stage.fast_no_shader = options_.fast_no_shader && early && !watching;
+    stage.scalar_lanes = options_.simd == Simd::Scalar;
     stage.targets = Stage::kOutputs;
     stage.bind_targets();
     stage.stats = &wstats[static_cast<std::size_t>(worker)];

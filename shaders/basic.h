@@ -68,12 +68,45 @@ inline glm::vec3 lambert(const glm::vec3& world_pos, const glm::vec3& normal, co
   return lambert_from_cosine(lambert_cosine(world_pos, normal, light_pos), light_color, albedo, ambient, visibility);
 }
 
+// The same functions over lanes (pipeline/lanes.h): each lane does the scalar version's
+// operations in its order, so every lane's bits are the scalar call's.
+template <int N>
+inline lanes::Vec3<N> encode_display(const lanes::Vec3<N>& linear) {
+  const lanes::Vec3<N> c = lanes::clamp(linear, lanes::Float<N>(0.0f), lanes::Float<N>(1.0f));
+  return {lanes::sqrt(c.x), lanes::sqrt(c.y), lanes::sqrt(c.z)};
+}
+template <int N>
+inline lanes::Float<N> lambert_cosine(const lanes::Vec3<N>& world_pos, const lanes::Vec3<N>& normal, const glm::vec3& light_pos) {
+  using F = lanes::Float<N>;
+  const lanes::Vec3<N> to_light = lanes::Vec3<N>(light_pos) - world_pos;
+  const F d2 = lanes::dot(to_light, to_light);
+  const F nl2 = lanes::dot(normal, normal);
+  // The division runs in every lane; lanes where the scalar code skips it take 0.
+  return lanes::select((d2 > F(0.0f)) & (nl2 > F(0.0f)), lanes::dot(normal, to_light) / lanes::sqrt(d2 * nl2), F(0.0f));
+}
+template <int N>
+inline lanes::Vec3<N> lambert_from_cosine(lanes::Float<N> ndotl, const glm::vec3& light_color, const glm::vec3& albedo,
+                                          const glm::vec3& ambient, lanes::Float<N> visibility) {
+  const lanes::Float<N> k = visibility * lanes::max(ndotl, lanes::Float<N>(0.0f));
+  return lanes::Vec3<N>(albedo) * (lanes::Vec3<N>(ambient) + lanes::Vec3<N>(light_color) * k);
+}
+
 struct LambertFS {
   glm::vec3 light_position{0.0f, 10.0f, 0.0f};
   glm::vec3 light_color{1.0f};
   glm::vec3 albedo{0.8f};
   glm::vec3 ambient{0.1f};
 
+  // Lane form (pipeline/fragment_lanes.h): the pipeline calls this one.
+  template <int N>
+  std::array<lanes::Vec4<N>, 1> shade(const FragmentLanes<LitVaryings, N>& f) const {
+    lanes::Vec3<N> n = f.in(&LitVaryings::world_normal);
+    if (!f.front_facing) n = -n;   // two-sided lighting
+    const lanes::Float<N> ndotl = lambert_cosine(f.in(&LitVaryings::world_position), n, light_position);
+    return {lanes::Vec4<N>(encode_display(lambert_from_cosine(ndotl, light_color, albedo, ambient, lanes::Float<N>(1.0f))),
+                           lanes::Float<N>(1.0f))};
+  }
+  // Per-fragment form: the scalar reference the lane form is tested against.
   glm::vec4 operator()(const LitVaryings& in, const FragCoord& f) const {
     glm::vec3 n = in.world_normal;
     if (!f.front_facing) n = -n;  // two-sided lighting

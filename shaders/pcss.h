@@ -299,6 +299,22 @@ struct PcssFS {
   glm::vec3 ambient{0.1f};
   bool reject_facing_away = true;   // light-facing rejection (shadowed_lambert)
 
+  // Lane form (pipeline/fragment_lanes.h): projection, receiver plane and lighting over the
+  // lanes; the blocker search and filter (whose tap counts and early outs differ per lane)
+  // per lane, in scalar code.
+  template <int N>
+  std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<ShadowReceiverVaryings, N>& f) const {
+    using V = ShadowReceiverVaryings;
+    return shadowed_lambert<N>(f.in(&V::world_position), f.in(&V::world_normal), f.front_facing, light_position, light_color, albedo,
+                               ambient, reject_facing_away, f.active, [&](lanes::Mask<N> need) {
+                                 const ShadowCoordLanes<N> sc = shadow_coord(f, true);
+                                 lanes::Float<N> r(1.0f);
+                                 for (int i = 0; i < N; ++i)
+                                   if (need[i]) r.set(i, pcss(sc.lane(i), glm::ivec2(f.pixel_x[i], f.pixel_y[i])));
+                                 return r;
+                               });
+  }
+
   using QuadShared = ShadowQuadShare;   // the pipeline's per-quad scratch (pipeline/draw.h)
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q,
                             ShadowQuadShare& share) const {

@@ -249,6 +249,145 @@ inline float compare_linear(const Texture2D& m, glm::vec2 uv, float ref) {
   return compare_linear(m, shadow_axis_tap(uv.x, m.width()), shadow_axis_tap(uv.y, m.height()), shadow_ref(ref));
 }
 
+
+// ---------------------------------------------------------------------------------------
+// The shadow lookups over lanes (pipeline/lanes.h, pipeline/fragment_lanes.h): the functions
+// above, each lane doing their operations in their order, so every lane returns the bits the
+// scalar function returns for that fragment (tests/shadows/test_shadow_lanes.cpp). A policy's
+// `lanes<N>(coord, go)` answers for the lanes of `go`; the others' values are dropped.
+
+template <int N>
+struct ShadowCoordLanes {
+  lanes::Vec2<N> uv;
+  lanes::Float<N> ref;
+  lanes::Vec2<N> dref_duv;
+  lanes::Float<N> light_depth;
+  lanes::Mask<N> inside;
+  ShadowCoord lane(int i) const {
+    ShadowCoord sc;
+    sc.uv = uv.lane(i);
+    sc.ref = ref[i];
+    sc.dref_duv = dref_duv.lane(i);
+    sc.light_depth = light_depth[i];
+    sc.inside = inside[i];
+    return sc;
+  }
+};
+
+template <int N>
+inline lanes::Mask<N> project_to_shadow_map(const lanes::Vec4<N>& lc, lanes::Vec3<N>& uvz) {
+  using F = lanes::Float<N>;
+  const lanes::Mask<N> front = lc.w > F(1e-20f);
+  uvz = lanes::Vec3<N>(lc.x / lc.w * F(0.5f) + F(0.5f), lc.y / lc.w * F(0.5f) + F(0.5f), lc.z / lc.w * F(0.5f) + F(0.5f));
+  return front & lanes::isfinite(uvz.x) & lanes::isfinite(uvz.y) & lanes::isfinite(uvz.z);
+}
+
+// shadow_coord over lanes. The receiver plane comes from quad lanes 0, 1 and 2, which every
+// lane of the quad shares: computed once per invocation, in scalar code, and broadcast (the
+// work QuadShared shared before, now ordinary shader code).
+template <int N>
+inline ShadowCoordLanes<N> shadow_coord(const FragmentLanes<ShadowReceiverVaryings, N>& f, bool receiver_plane) {
+  using F = lanes::Float<N>;
+  using V = ShadowReceiverVaryings;
+  ShadowCoordLanes<N> sc;
+  lanes::Vec3<N> p;
+  const lanes::Mask<N> in_map = project_to_shadow_map(f.in(&V::light_clip), p);
+  sc.inside = in_map & (p.x >= F(0.0f)) & (p.x <= F(1.0f)) & (p.y >= F(0.0f)) & (p.y <= F(1.0f));
+  sc.uv = lanes::Vec2<N>(p.x, p.y);
+  sc.ref = lanes::clamp(p.z, F(0.0f), F(1.0f));
+  sc.light_depth = f.in(&V::light_depth);
+  glm::vec2 g(0.0f);
+  if (receiver_plane) {
+    glm::vec3 p0, p1, p2;
+    if (project_to_shadow_map(f.quad_value(0, &V::light_clip), p0) && project_to_shadow_map(f.quad_value(1, &V::light_clip), p1) &&
+        project_to_shadow_map(f.quad_value(2, &V::light_clip), p2))
+      g = receiver_plane_gradient(p0, p1, p2);
+  }
+  sc.dref_duv = lanes::Vec2<N>(g);
+  return sc;
+}
+
+template <int N>
+inline lanes::Float<N> shadow_scaled_coord(lanes::Float<N> c, int size) {
+  using F = lanes::Float<N>;
+  c = lanes::select(lanes::isnan(c), F(0.0f), c);
+  return lanes::clamp(c * F(static_cast<float>(size)), F(-16777216.0f), F(16777216.0f));
+}
+template <int N>
+inline lanes::Float<N> shadow_ref(lanes::Float<N> ref) {
+  using F = lanes::Float<N>;
+  return lanes::select(lanes::isnan(ref), F(0.0f), lanes::clamp(ref, F(0.0f), F(1.0f)));
+}
+// shadow_texel_lit on lanes: texel (x, y) read where `in` and `go` hold; outside the map lit.
+template <int N>
+inline lanes::Mask<N> shadow_texel_lit(const Texture2D& m, lanes::Mask<N> in, lanes::Int<N> x, lanes::Int<N> y,
+                                       lanes::Float<N> ref, lanes::Mask<N> go) {
+  using F = lanes::Float<N>;
+  const F d = lanes::gather(m.data(), static_cast<std::size_t>(m.width()), x, y, in & go, 1.0f);
+  return (!in) | (ref <= lanes::clamp(d, F(0.0f), F(1.0f)));
+}
+template <int N>
+inline lanes::Mask<N> texel_inside(const Texture2D& m, lanes::Int<N> x, lanes::Int<N> y) {
+  using I = lanes::Int<N>;
+  return (x >= I(0)) & (y >= I(0)) & (x < I(m.width())) & (y < I(m.height()));
+}
+
+template <int N>
+struct ShadowAxisTapLanes {
+  lanes::Int<N> i0;
+  lanes::Float<N> a, one_minus_a;
+  lanes::Mask<N> in0, in1;
+};
+template <int N>
+inline ShadowAxisTapLanes<N> shadow_axis_tap(lanes::Float<N> c, int size) {
+  using F = lanes::Float<N>;
+  using I = lanes::Int<N>;
+  constexpr float kScale = 256.0f, kInv = 1.0f / 256.0f, kMaxFrac = 255.0f / 256.0f;
+  const F u = shadow_scaled_coord(c, size) - F(0.5f);
+  const F fu = lanes::floor(u);
+  ShadowAxisTapLanes<N> t;
+  t.i0 = lanes::to_int(fu);
+  t.a = lanes::min(lanes::floor((u - fu) * F(kScale)) * F(kInv), F(kMaxFrac));
+  t.one_minus_a = F(1.0f) - t.a;
+  const I i1 = t.i0 + I(1);
+  t.in0 = (t.i0 >= I(0)) & (t.i0 < I(size));
+  t.in1 = (i1 >= I(0)) & (i1 < I(size));
+  return t;
+}
+template <int N>
+inline lanes::Float<N> compare_linear(const Texture2D& m, const ShadowAxisTapLanes<N>& tu, const ShadowAxisTapLanes<N>& tv,
+                                      lanes::Float<N> ref, lanes::Mask<N> go) {
+  using F = lanes::Float<N>;
+  using I = lanes::Int<N>;
+  const I u1 = tu.i0 + I(1), v1 = tv.i0 + I(1);
+  // sum + (lit ? w : +0) is the scalar `if (lit) sum += w`: sum starts at +0 and only grows.
+  F sum(0.0f);
+  sum += lanes::select(shadow_texel_lit(m, tu.in0 & tv.in0, tu.i0, tv.i0, ref, go), tu.one_minus_a * tv.one_minus_a, F(0.0f));
+  sum += lanes::select(shadow_texel_lit(m, tu.in1 & tv.in0, u1, tv.i0, ref, go), tu.a * tv.one_minus_a, F(0.0f));
+  sum += lanes::select(shadow_texel_lit(m, tu.in0 & tv.in1, tu.i0, v1, ref, go), tu.one_minus_a * tv.a, F(0.0f));
+  sum += lanes::select(shadow_texel_lit(m, tu.in1 & tv.in1, u1, v1, ref, go), tu.a * tv.a, F(0.0f));
+  return sum;
+}
+
+// A policy's lane lookup where it has one, else its scalar lookup lane by lane.
+template <class Policy, int N>
+inline lanes::Float<N> visibility_lanes(const Policy& policy, const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) {
+  if constexpr (requires { policy.template lanes<N>(sc, go); }) {
+    return policy.template lanes<N>(sc, go);
+  } else {
+    lanes::Float<N> r(1.0f);
+    for (int i = 0; i < N; ++i)
+      if (go[i]) r.set(i, policy(sc.lane(i)));
+    return r;
+  }
+}
+
+template <class Policy>
+constexpr bool policy_wants_plane(const Policy& policy) {
+  if constexpr (requires { { policy.needs_receiver_plane() } -> std::convertible_to<bool>; }) return policy.needs_receiver_plane();
+  else return true;
+}
+
 // One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.
 struct HardShadow {
   const Texture2D* map = nullptr;
@@ -257,6 +396,17 @@ struct HardShadow {
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_nearest(*map, sc.uv, sc.ref);
+  }
+  template <int N>
+  lanes::Float<N> lanes(const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) const {
+    using F = lanes::Float<N>;
+    go &= sc.inside;
+    if (go.none()) return F(1.0f);
+    const F ref = shadow_ref(sc.ref);
+    const lanes::Int<N> x = lanes::to_int(lanes::floor(shadow_scaled_coord(sc.uv.x, map->width())));
+    const lanes::Int<N> y = lanes::to_int(lanes::floor(shadow_scaled_coord(sc.uv.y, map->height())));
+    const lanes::Mask<N> lit = shadow_texel_lit(*map, texel_inside(*map, x, y), x, y, ref, go);
+    return lanes::select(sc.inside, lanes::select(lit, F(1.0f), F(0.0f)), F(1.0f));
   }
 };
 
@@ -269,6 +419,15 @@ struct BilinearShadow {
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_linear(*map, sc.uv, sc.ref);
+  }
+  template <int N>
+  lanes::Float<N> lanes(const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) const {
+    using F = lanes::Float<N>;
+    go &= sc.inside;
+    if (go.none()) return F(1.0f);
+    const F v = compare_linear(*map, shadow_axis_tap(sc.uv.x, map->width()), shadow_axis_tap(sc.uv.y, map->height()),
+                               shadow_ref(sc.ref), go);
+    return lanes::select(sc.inside, v, F(1.0f));
   }
 };
 
@@ -327,6 +486,53 @@ struct PcfShadow {
     }
     return sum / static_cast<float>(n * n);
   }
+  // The same taps over lanes (grids up to 64 wide; wider ones run the scalar code per lane).
+  template <int N>
+  lanes::Float<N> lanes(const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) const {
+    using F = lanes::Float<N>;
+    using I = lanes::Int<N>;
+    go &= sc.inside;
+    if (go.none()) return F(1.0f);
+    if (n > 64) {
+      F r(1.0f);
+      for (int i = 0; i < N; ++i)
+        if (go[i]) r.set(i, (*this)(sc.lane(i)));
+      return r;
+    }
+    const int W = map->width(), H = map->height();
+    const glm::vec2 texel(1.0f / static_cast<float>(W), 1.0f / static_cast<float>(H));
+    const float half = 0.5f * static_cast<float>(n - 1);
+    F sum(0.0f);
+    if (!bilinear) {
+      const I x0 = lanes::to_int(lanes::floor(shadow_scaled_coord(sc.uv.x, W) - F(half)));
+      const I y0 = lanes::to_int(lanes::floor(shadow_scaled_coord(sc.uv.y, H) - F(half)));
+      for (int j = 0; j < n; ++j) {
+        const float oy = (static_cast<float>(j) - half) * texel.y;
+        const I y = y0 + I(j);
+        for (int i = 0; i < n; ++i) {
+          const float ox = (static_cast<float>(i) - half) * texel.x;
+          const F ref = shadow_ref(sc.ref + sc.dref_duv.x * F(ox) + sc.dref_duv.y * F(oy));
+          const I x = x0 + I(i);
+          sum += lanes::select(shadow_texel_lit(*map, texel_inside(*map, x, y), x, y, ref, go), F(1.0f), F(0.0f));
+        }
+      }
+    } else {
+      constexpr int kMax = 64;
+      float ox[kMax];
+      ShadowAxisTapLanes<N> tu[kMax];
+      for (int i = 0; i < n; ++i) {
+        ox[i] = (static_cast<float>(i) - half) * texel.x;
+        tu[i] = shadow_axis_tap(sc.uv.x + F(ox[i]), W);
+      }
+      for (int j = 0; j < n; ++j) {
+        const float oy = (static_cast<float>(j) - half) * texel.y;
+        const ShadowAxisTapLanes<N> tv = shadow_axis_tap(sc.uv.y + F(oy), H);
+        for (int i = 0; i < n; ++i)
+          sum += compare_linear(*map, tu[i], tv, shadow_ref(sc.ref + (sc.dref_duv.x * F(ox[i]) + sc.dref_duv.y * F(oy))), go);
+      }
+    }
+    return lanes::select(sc.inside, sum / F(static_cast<float>(n * n)), F(1.0f));
+  }
 };
 
 // Light-facing rejection (design contract 4, "fragments facing away from the light"): where
@@ -356,6 +562,25 @@ PENUMBRA_HOT_INLINE FragmentOutput shadowed_lambert(const glm::vec3& world_posit
   return o;
 }
 
+// shadowed_lambert over lanes: `lookup(need)` answers for the lanes of `need` (the active
+// lanes facing the light, or all active ones without light-facing rejection); the lookup is
+// skipped when no lane needs it. Outputs 2 and 3 are 0, as FragmentOutput's are.
+template <int N, class Lookup>
+PENUMBRA_HOT_INLINE std::array<lanes::Vec4<N>, kMaxColorTargets> shadowed_lambert(const lanes::Vec3<N>& world_position, lanes::Vec3<N> n, bool front_facing,
+                                                                   const glm::vec3& light_position, const glm::vec3& light_color,
+                                                                   const glm::vec3& albedo, const glm::vec3& ambient, bool reject_facing_away,
+                                                                   lanes::Mask<N> active, const Lookup& lookup) {
+  using F = lanes::Float<N>;
+  if (!front_facing) n = -n;
+  const F ndotl = lambert_cosine(world_position, n, light_position);
+  const lanes::Mask<N> faces_light = ndotl > F(0.0f);
+  F vis(0.0f);
+  const lanes::Mask<N> need = reject_facing_away ? faces_light & active : active;
+  if (need.any()) vis = lanes::select(faces_light, lanes::clamp(lookup(need), F(0.0f), F(1.0f)), F(0.0f));
+  return {lanes::Vec4<N>(encode_display(lambert_from_cosine(ndotl, light_color, albedo, ambient, vis)), F(1.0f)),
+          lanes::Vec4<N>(vis, F(0.0f), F(0.0f), F(1.0f)), lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(0.0f))};
+}
+
 // Lambert lighting scaled by a visibility policy. Output 0: display colour; output 1: the
 // visibility term itself (for the R32F visibility target, written to EXR by --visibility).
 template <class Visibility>
@@ -367,6 +592,18 @@ struct ShadowedLambertFS {
   glm::vec3 ambient{0.1f};
   bool reject_facing_away = true;   // light-facing rejection (shadowed_lambert)
 
+  // Lane form (pipeline/fragment_lanes.h): the pipeline calls this one.
+  template <int N>
+  std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<ShadowReceiverVaryings, N>& f) const {
+    using V = ShadowReceiverVaryings;
+    return shadowed_lambert<N>(f.in(&V::world_position), f.in(&V::world_normal), f.front_facing, light_position, light_color, albedo,
+                               ambient, reject_facing_away, f.active, [&](lanes::Mask<N> need) {
+                                 return visibility_lanes(visibility, shadow_coord(f, policy_wants_plane(visibility)), need);
+                               });
+  }
+
+  // The per-fragment forms below are the scalar references of the lane form (and what the
+  // per-quad scratch tests drive).
   using QuadShared = ShadowQuadShare;   // the pipeline's per-quad scratch (pipeline/draw.h)
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q,
                             ShadowQuadShare& share) const {

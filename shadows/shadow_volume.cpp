@@ -22,6 +22,21 @@ struct DirectLightFS {
   glm::vec4 light_h{0.0f};
   glm::vec3 light_color{1.0f};
   glm::vec3 albedo{0.8f};
+  template <int N>
+  std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<shaders::LitVaryings, N>& f) const {
+    using F = lanes::Float<N>;
+    using V = shaders::LitVaryings;
+    lanes::Vec3<N> n = f.in(&V::world_normal);
+    if (!f.front_facing) n = -n;
+    const lanes::Vec3<N> wp = f.in(&V::world_position);
+    const lanes::Vec3<N> lp = light_h.w != 0.0f ? lanes::Vec3<N>(light_position) : wp + lanes::Vec3<N>(glm::vec3(light_h)) * F(1e6f);
+    // shaders::lambert with a per-lane light position: lambert_cosine's steps, lane by lane.
+    const lanes::Vec3<N> to_light = lp - wp;
+    const F d2 = lanes::dot(to_light, to_light), nl2 = lanes::dot(n, n);
+    const F ndotl = lanes::select((d2 > F(0.0f)) & (nl2 > F(0.0f)), lanes::dot(n, to_light) / lanes::sqrt(d2 * nl2), F(0.0f));
+    const lanes::Vec3<N> c = shaders::lambert_from_cosine(ndotl, light_color, albedo, glm::vec3(0.0f), F(1.0f));
+    return {lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(1.0f)), lanes::Vec4<N>(c, F(0.0f)), lanes::Vec4<N>(glm::vec4(0.0f))};
+  }
   FragmentOutput operator()(const shaders::LitVaryings& in, const FragCoord& f) const {
     glm::vec3 n = in.world_normal;
     if (!f.front_facing) n = -n;
@@ -39,6 +54,11 @@ struct DirectLightFS {
 struct AmbientFS {
   glm::vec3 albedo{0.8f};
   glm::vec3 ambient{0.1f};
+  template <int N>
+  std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<shaders::LitVaryings, N>&) const {
+    return {lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(albedo * ambient, 1.0f)),
+            lanes::Vec4<N>(glm::vec4(0.0f))};
+  }
   FragmentOutput operator()(const shaders::LitVaryings&, const FragCoord&) const {
     FragmentOutput o;
     o.color[1] = glm::vec4(0.0f);

@@ -4,6 +4,7 @@
 // visibility target 1, depth and stencil bytes at 1, 2, 3 and 8 threads.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <string>
 
 #include "app/render_algo.h"
@@ -46,5 +47,39 @@ TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountOverTwoFrames) {
     };
     const Framebuffer ref = render(1);
     for (int threads : {2, 3, 8}) expect_same(ref, render(threads), algo + " at " + std::to_string(threads) + " threads");
+  }
+}
+
+// The lane width of the fragment shaders (PipelineOptions::simd, --simd) changes no byte of any
+// algorithm's frame: colour 0, visibility, the linear colour target 2, depth and stencil, at
+// 1 and 3 threads, against the one-lane (scalar) reference.
+TEST(FrameThreads, EveryAlgorithmIdenticalAtEveryLaneWidth) {
+  const scene::Scene sc = scene::make_default_scene();
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  shadows::FrameOptions fo;
+  fo.width = 200;
+  fo.height = 150;
+  for (const std::string& algo : app::algorithm_names()) {
+    app::AlgoArgs a;
+    a.algo = algo;
+    a.shadow_res = 512;
+    a.samples = 4;
+    auto render = [&](int threads, Simd simd) {
+      Pipeline p(PipelineOptions{.threads = threads, .simd = simd});
+      Framebuffer fb = shadows::make_frame_buffer(fo.width, fo.height);
+      shadows::PassTimes t;
+      app::FrameStats st;
+      app::render_algorithm(p, fb, ps, sc, a, fo, t, st);
+      return fb;
+    };
+    const Framebuffer ref = render(1, Simd::Scalar);
+    for (int threads : {1, 3}) {
+      const Framebuffer f = render(threads, Simd::Sse2);
+      const std::string what = algo + " sse2 at " + std::to_string(threads) + " threads";
+      expect_same(ref, f, what);
+      EXPECT_TRUE(ref.color(2).floats().size() == f.color(2).floats().size() &&
+                  std::memcmp(ref.color(2).floats().data(), f.color(2).floats().data(), f.color(2).floats().size() * sizeof(float)) == 0)
+          << what << ": colour target 2";
+    }
   }
 }
