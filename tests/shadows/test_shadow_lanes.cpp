@@ -51,14 +51,20 @@ std::vector<MeshVertex> random_triangles(std::uint32_t seed, int count) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> pos(-1.0f, 1.0f), size(0.05f, 0.5f);
   std::vector<MeshVertex> verts;
+  // Each draw in its own statement: the order in which a call's arguments are evaluated is
+  // unspecified (GCC and Clang differ), and the scene must be the same for both compilers.
+  auto vec = [&](float ox, float oy, float oz, float sx, float sz) {
+    const float x = pos(rng), y = pos(rng), z = pos(rng);
+    return glm::vec3(x * sx + ox, y + oy, z * sz + oz);
+  };
   for (int i = 0; i < count; ++i) {
-    const glm::vec3 c(pos(rng) * 2.0f, pos(rng), pos(rng) * 2.0f);
+    const glm::vec3 c = vec(0.0f, 0.0f, 0.0f, 2.0f, 2.0f);
     const float r = size(rng);
     for (int k = 0; k < 3; ++k) {
       MeshVertex v;
-      v.position = c + r * glm::vec3(pos(rng), pos(rng), pos(rng));
+      v.position = c + r * vec(0.0f, 0.0f, 0.0f, 1.0f, 1.0f);
       // Some normals face away from the light (attached shadow, light-facing rejection).
-      v.normal = glm::normalize(glm::vec3(pos(rng), pos(rng) + 0.6f, pos(rng)));
+      v.normal = glm::normalize(vec(0.0f, 0.6f, 0.0f, 1.0f, 1.0f));
       verts.push_back(v);
     }
   }
@@ -191,7 +197,8 @@ TEST(ShadowLanes, ReceiversAtFourAndOneLanesEqualThePerFragmentShaders) {
     const Frame h = check_widths(vs, hard, PerFragment<decltype(hard)>{hard}, "hard" + r);
     EXPECT_GT(h.stats.fragments_shaded, 1500u);
     const ShadowedLambertFS<BilinearShadow> bil = lit(ShadowedLambertFS<BilinearShadow>{{&map}}, reject);
-    EXPECT_GT(partly_lit(check_widths(vs, bil, PerFragment<decltype(bil)>{bil}, "bilinear" + r)), 20u);
+    const std::size_t partial = partly_lit(check_widths(vs, bil, PerFragment<decltype(bil)>{bil}, "bilinear" + r));
+    EXPECT_GT(partial, 10u);   // 19 with either compiler
     for (const auto& [n, bilinear] : std::vector<std::pair<int, bool>>{{1, false}, {3, false}, {4, false}, {3, true}, {4, true}, {66, true}}) {
       const ShadowedLambertFS<PcfShadow> pcf = lit(ShadowedLambertFS<PcfShadow>{{&map, n, bilinear}}, reject);
       const Frame f = check_widths(vs, pcf, PerFragment<decltype(pcf)>{pcf}, "pcf " + std::to_string(n) + (bilinear ? " bilinear" : "") + r);
