@@ -596,8 +596,7 @@ struct FragmentStage {
                 const Quad<V>* quad, QuadShared* shared, const glm::vec3& bary) {
     if constexpr (kLanes) {
       // A line or point fragment: a quad of four copies of it (derivatives 0), lane 0 used.
-      std::array<V, 4> q;
-      q.fill(in);
+      const QuadInputs<V> q = QuadInputs<V>::broadcast(in);
       float zs[4] = {z, z, z, z};
       const float iws[4] = {inv_w, inv_w, inv_w, inv_w};
       const glm::vec3 barys[4] = {bary, bary, bary, bary};
@@ -686,7 +685,7 @@ struct FragmentStage {
   // that passed the early tests (or once per such lane for Simd::Scalar). Within one primitive
   // each pixel is met once and its tests and writes touch only its own pixel, so doing every
   // lane's tests before the shader and every lane's writes after it changes no byte.
-  PENUMBRA_HOT_INLINE void quad_lanes(int qx, int qy, unsigned mask, const std::array<V, 4>& q, float z[4], const float iw[4],
+  PENUMBRA_HOT_INLINE void quad_lanes(int qx, int qy, unsigned mask, const QuadInputs<V>& q, float z[4], const float iw[4],
                                       bool front, std::uint32_t prim, const glm::vec3 bary[4]) {
     const bool watch_here = watched && watch.x - qx >= 0 && watch.x - qx <= 1 && watch.y - qy >= 0 && watch.y - qy <= 1;
     const int watch_lane = watch_here ? (watch.x - qx) | (watch.y - qy) << 1 : -1;
@@ -1162,19 +1161,22 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
   const TriangleSetup& s = t.s;
   ++stage.stats->quads;
   if constexpr (FragmentStage<V, FS>::kLanes) {
-    // Every lane interpolated (helper lanes too: a lane shader may read any lane of its quad).
-    std::array<V, 4> q;
+    // Every lane interpolated (helper lanes too: a lane shader may read any lane of its quad),
+    // float by float over the four lanes: interpolate_varyings' formula in each lane.
     float z[4], iw[4];
     glm::vec3 bary[4];
+    lanes::Float<4> P[3], L[3];
     for (int l = 0; l < 4; ++l) {
       float lin[3], persp[3];
       linear_barycentrics(s, e[l], lin);
       perspective_weights(lin, s.inv_w, persp);
-      q[static_cast<std::size_t>(l)] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp, lin);
+      for (int k = 0; k < 3; ++k) { P[k].set(l, persp[k]); L[k].set(l, lin[k]); }
       z[l] = interpolate_depth(s, lin);
       iw[l] = lin[0] * s.inv_w[0] + lin[1] * s.inv_w[1] + lin[2] * s.inv_w[2];
       bary[l] = glm::vec3(persp[0], persp[1], persp[2]);
     }
+    QuadInputs<V> q;
+    interpolate_quad(t.v[0], t.v[1], t.v[2], P, L, q);
     stage.quad_lanes(qx, qy, mask, q, z, iw, s.front_facing, t.primitive_id, bary);
     return;
   }
