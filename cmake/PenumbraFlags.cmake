@@ -9,6 +9,9 @@ target_compile_options(penumbra_flags INTERFACE
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC's -Wconversion on float expressions inside glm is noise, not signal.
   target_compile_options(penumbra_flags INTERFACE -Wno-float-conversion)
+  # Lane types wider than the enabled ISA (pipeline/lanes.h, Float<8> at baseline x86-64) are
+  # inline templates that never cross a call ABI; GCC's note that their ABI would change is noise.
+  target_compile_options(penumbra_flags INTERFACE -Wno-psabi)
 endif()
 if(PENUMBRA_SANITIZE)
   target_compile_options(penumbra_flags INTERFACE

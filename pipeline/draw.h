@@ -726,19 +726,13 @@ struct FragmentStage {
       if (early) return;
     }
     if (!active) return;
-    // gl_FragCoord of the four lanes (inactive lanes' values are never used).
-    lanes::Vec4<4> coord;
-    lanes::Int<4> px, py;
-    for (int l = 0; l < 4; ++l) {
-      const int x = qx + (l & 1), y = qy + (l >> 1);
-      coord.x.set(l, static_cast<float>(x) + 0.5f);
-      coord.y.set(l, static_cast<float>(y) + 0.5f);
-      coord.z.set(l, z[l]);
-      coord.w.set(l, iw[l]);
-      px.set(l, x);
-      py.set(l, y);
-    }
-    std::array<glm::vec4, kMaxColorTargets> color[4]{};
+    // gl_FragCoord of the four lanes (inactive lanes' values are never used): float(x) + 0.5
+    // per lane, as fragment_impl computes it.
+    static constexpr std::int32_t kDx[4] = {0, 1, 0, 1}, kDy[4] = {0, 0, 1, 1};
+    const lanes::Int<4> px = lanes::Int<4>(qx) + lanes::Int<4>::load(kDx), py = lanes::Int<4>(qy) + lanes::Int<4>::load(kDy);
+    const lanes::Vec4<4> coord(lanes::to_float(px) + lanes::Float<4>(0.5f), lanes::to_float(py) + lanes::Float<4>(0.5f),
+                               lanes::Float<4>::load(z), lanes::Float<4>::load(iw));
+    std::array<glm::vec4, kMaxColorTargets> color[4];   // per lane: outputs 0 .. kOutputs - 1 are set
     stats->fragments_shaded += static_cast<std::uint64_t>((active & 1u) + (active >> 1 & 1u) + (active >> 2 & 1u) + (active >> 3 & 1u));
     if (scalar_lanes) {
       for (int l = 0; l < 4; ++l) {
@@ -766,9 +760,11 @@ struct FragmentStage {
       f.front_facing = front;
       f.primitive_id = prim;
       const auto out = fs->template shade<4>(f);
-      for (int l = 0; l < 4; ++l)
-        if (active >> l & 1)
-          for (int t = 0; t < kOutputs; ++t) color[l][static_cast<std::size_t>(t)] = out[static_cast<std::size_t>(t)].lane(l);
+      for (int t = 0; t < kOutputs; ++t) {
+        glm::vec4 c[4];
+        lanes::transpose(out[static_cast<std::size_t>(t)], c);
+        for (int l = 0; l < 4; ++l) color[l][static_cast<std::size_t>(t)] = c[l];
+      }
     }
     for (int l = 0; l < 4; ++l) {
       if (!(active >> l & 1)) continue;
@@ -1165,16 +1161,18 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
     // float by float over the four lanes: interpolate_varyings' formula in each lane.
     float z[4], iw[4];
     glm::vec3 bary[4];
-    lanes::Float<4> P[3], L[3];
+    float pw[3][4], lw[3][4];
     for (int l = 0; l < 4; ++l) {
       float lin[3], persp[3];
       linear_barycentrics(s, e[l], lin);
       perspective_weights(lin, s.inv_w, persp);
-      for (int k = 0; k < 3; ++k) { P[k].set(l, persp[k]); L[k].set(l, lin[k]); }
+      for (int k = 0; k < 3; ++k) { pw[k][l] = persp[k]; lw[k][l] = lin[k]; }
       z[l] = interpolate_depth(s, lin);
       iw[l] = lin[0] * s.inv_w[0] + lin[1] * s.inv_w[1] + lin[2] * s.inv_w[2];
       bary[l] = glm::vec3(persp[0], persp[1], persp[2]);
     }
+    const lanes::Float<4> P[3] = {lanes::Float<4>::load(pw[0]), lanes::Float<4>::load(pw[1]), lanes::Float<4>::load(pw[2])};
+    const lanes::Float<4> L[3] = {lanes::Float<4>::load(lw[0]), lanes::Float<4>::load(lw[1]), lanes::Float<4>::load(lw[2])};
     QuadInputs<V> q;
     interpolate_quad(t.v[0], t.v[1], t.v[2], P, L, q);
     stage.quad_lanes(qx, qy, mask, q, z, iw, s.front_facing, t.primitive_id, bary);

@@ -73,11 +73,19 @@ struct Float {
   using raw_int = typename detail::RawLanes<N>::i;
   raw v;
 
-  Float() : v(raw{}) {}
+  // Uninitialized, like a float (zeroing every Float of a quad's inputs and outputs was a
+  // memset per quad).
+  Float() = default;
   Float(float s) {   // NOLINT: broadcast, as GLSL's float -> vec (element by element: 0 + s would turn -0 into +0)
     for (int i = 0; i < N; ++i) v[i] = s;
   }
   explicit Float(raw r) : v(r) {}
+  // N consecutive floats.
+  static Float load(const float* p) {
+    Float f;
+    std::memcpy(&f.v, p, sizeof f.v);
+    return f;
+  }
 
   float operator[](int i) const { return v[i]; }
   void set(int i, float x) { v[i] = x; }
@@ -130,6 +138,13 @@ struct Mask {
 
   // Bit i = lane i.
   unsigned bits() const {
+#if defined(__SSE2__)
+    if constexpr (N == 4) {
+      __m128 q;
+      std::memcpy(&q, &v, sizeof q);
+      return static_cast<unsigned>(_mm_movemask_ps(q));
+    }
+#endif
     unsigned b = 0;
     for (int i = 0; i < N; ++i) b |= static_cast<unsigned>(v[i] != 0) << i;
     return b;
@@ -144,7 +159,12 @@ struct Int {
   using raw = typename detail::RawLanes<N>::i;
   raw v;
 
-  Int() : v(raw{}) {}
+  Int() = default;
+  static Int load(const std::int32_t* p) {
+    Int r;
+    std::memcpy(&r.v, p, sizeof r.v);
+    return r;
+  }
   Int(std::int32_t s) : v(raw{} + s) {}   // NOLINT: broadcast
   explicit Int(raw r) : v(r) {}
 
@@ -257,12 +277,13 @@ inline Float<N> to_float(Int<N> x) {
 
 // base[y * width + x] lane by lane where `m` is set, `fallback` elsewhere: the gather of a
 // texel fetch (the index in size_t, as Texture2D::index computes it).
+// Branch-free: a lane outside `m` reads element 0 instead (always valid), then takes `fallback`.
 template <int N>
 inline Float<N> gather(const float* base, std::size_t width, Int<N> x, Int<N> y, Mask<N> m, float fallback) {
-  Float<N> r(fallback);
-  for (int i = 0; i < N; ++i)
-    if (m.v[i]) r.v[i] = base[static_cast<std::size_t>(y.v[i]) * width + static_cast<std::size_t>(x.v[i])];
-  return r;
+  const Int<N> xs = select(m, x, Int<N>(0)), ys = select(m, y, Int<N>(0));
+  Float<N> r;
+  for (int i = 0; i < N; ++i) r.v[i] = base[static_cast<std::size_t>(ys.v[i]) * width + static_cast<std::size_t>(xs.v[i])];
+  return select(m, r, Float<N>(fallback));
 }
 
 // ---- GLM-like vectors of lanes. Operations are glm's, component by component, in glm's
@@ -324,6 +345,24 @@ template <int N> inline Vec3<N> clamp(const Vec3<N>& v, Float<N> lo, Float<N> hi
 }
 template <int N> inline Vec2<N> clamp(const Vec2<N>& v, Float<N> lo, Float<N> hi) {
   return {clamp(v.x, lo, hi), clamp(v.y, lo, hi)};
+}
+
+// The four lanes of a Vec4<4> as four glm::vec4 (a 4x4 transpose; moves bits only).
+inline void transpose(const Vec4<4>& v, glm::vec4 out[4]) {
+#if defined(__SSE2__)
+  __m128 r0, r1, r2, r3;
+  std::memcpy(&r0, &v.x.v, 16);
+  std::memcpy(&r1, &v.y.v, 16);
+  std::memcpy(&r2, &v.z.v, 16);
+  std::memcpy(&r3, &v.w.v, 16);
+  _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+  std::memcpy(&out[0], &r0, 16);
+  std::memcpy(&out[1], &r1, 16);
+  std::memcpy(&out[2], &r2, 16);
+  std::memcpy(&out[3], &r3, 16);
+#else
+  for (int i = 0; i < 4; ++i) out[i] = v.lane(i);
+#endif
 }
 
 // Lane i of a quad-uniform value, broadcast to every lane.

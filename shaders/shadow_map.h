@@ -369,6 +369,35 @@ inline lanes::Float<N> compare_linear(const Texture2D& m, const ShadowAxisTapLan
   return sum;
 }
 
+// Memory hint: the texel rows [y - r, y + r] at both row ends around each lane of `go`, before
+// the lookup needs them, so the lanes' cache misses overlap the lighting maths (a 2048^2 map
+// misses on nearly every fragment). No value depends on it.
+template <int N>
+PENUMBRA_HOT_INLINE void prefetch_shadow_texels(const Texture2D& m, const ShadowCoordLanes<N>& sc, lanes::Mask<N> go, int r) {
+#if defined(__GNUC__)
+  const unsigned bits = (go & sc.inside).bits();
+  if (!bits) return;
+  const float* d = m.data();
+  for (int i = 0; i < N; ++i) {
+    if (!(bits >> i & 1u)) continue;
+    const float u = sc.uv.x[i] * static_cast<float>(m.width()), v = sc.uv.y[i] * static_cast<float>(m.height());
+    const int x = static_cast<int>(u), y = static_cast<int>(v);   // uv in [0, 1]: inside lanes only
+    const int x0 = std::clamp(x - r, 0, m.width() - 1), x1 = std::clamp(x + r, 0, m.width() - 1);
+    const int y0 = std::clamp(y - r, 0, m.height() - 1), y1 = std::clamp(y + r, 0, m.height() - 1);
+    for (int yy = y0; yy <= y1; ++yy) {
+      __builtin_prefetch(d + m.index(x0, yy));
+      if (x1 != x0) __builtin_prefetch(d + m.index(x1, yy));
+    }
+  }
+#else
+  (void)m; (void)sc; (void)go; (void)r;
+#endif
+}
+template <class Policy, int N>
+PENUMBRA_HOT_INLINE void prefetch_lanes(const Policy& policy, const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) {
+  if constexpr (requires { policy.prefetch_radius(); }) prefetch_shadow_texels(*policy.map, sc, go, policy.prefetch_radius());
+}
+
 // A policy's lane lookup where it has one, else its scalar lookup lane by lane.
 template <class Policy, int N>
 inline lanes::Float<N> visibility_lanes(const Policy& policy, const ShadowCoordLanes<N>& sc, lanes::Mask<N> go) {
@@ -393,6 +422,7 @@ struct HardShadow {
   const Texture2D* map = nullptr;
   static constexpr bool needs_receiver_plane() { return false; }  // one tap at uv: no plane
   PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 0); }
+  static constexpr int prefetch_radius() { return 0; }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_nearest(*map, sc.uv, sc.ref);
@@ -416,6 +446,7 @@ struct BilinearShadow {
   const Texture2D* map = nullptr;
   static constexpr bool needs_receiver_plane() { return false; }  // one compare at uv, ref
   PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 1); }
+  static constexpr int prefetch_radius() { return 1; }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     return compare_linear(*map, sc.uv, sc.ref);
@@ -444,6 +475,7 @@ struct PcfShadow {
   // gradient is clamped finite): the same compare without it.
   bool needs_receiver_plane() const { return n > 1; }
   PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, n / 2 + (bilinear ? 1 : 0)); }
+  int prefetch_radius() const { return n / 2 + (bilinear ? 1 : 0); }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
     const int W = map->width(), H = map->height();
@@ -596,10 +628,12 @@ struct ShadowedLambertFS {
   template <int N>
   std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<ShadowReceiverVaryings, N>& f) const {
     using V = ShadowReceiverVaryings;
+    // The coordinate first, and the texels it will read requested, then the lighting maths.
+    const ShadowCoordLanes<N> sc = shadow_coord(f, policy_wants_plane(visibility));
+    prefetch_lanes(visibility, sc, f.active);
     return shadowed_lambert<N>(f.in(&V::world_position), f.in(&V::world_normal), f.front_facing, light_position, light_color, albedo,
-                               ambient, reject_facing_away, f.active, [&](lanes::Mask<N> need) {
-                                 return visibility_lanes(visibility, shadow_coord(f, policy_wants_plane(visibility)), need);
-                               });
+                               ambient, reject_facing_away, f.active,
+                               [&](lanes::Mask<N> need) { return visibility_lanes(visibility, sc, need); });
   }
 
   // The per-fragment forms below are the scalar references of the lane form (and what the
