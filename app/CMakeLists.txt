@@ -6,7 +6,7 @@ file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(penumbra_app STATIC ${APP_SOURCES})
 add_library(penumbra::app ALIAS penumbra_app)
-target_link_libraries(penumbra_app PUBLIC penumbra::shadows penumbra::scene penumbra::pipeline CLI11::CLI11
+target_link_libraries(penumbra_app PUBLIC penumbra::shadows penumbra::ground_truth penumbra::scene penumbra::pipeline CLI11::CLI11
   nlohmann_json::nlohmann_json)
 # The bench's plots (app/plot.cpp) draw with OpenImageIO's ImageBufAlgo.
 target_link_libraries(penumbra_app PRIVATE OpenImageIO::OpenImageIO)

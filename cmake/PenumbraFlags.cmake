@@ -1,14 +1,20 @@
 # Compiler flags every Penumbra target gets (design contract 1: determinism).
 # -ffp-contract=off: no fused multiply-add, so GCC and Clang, Debug and Release
 # round every float operation the same way. Never -ffast-math.
+#
+# penumbra::flags is exported with the package (cmake/PenumbraInstall.cmake): a consumer's
+# shaders are inlined into our draw templates, so they are compiled in the consumer's
+# translation units and must round the same way, with the same glm configuration and C++20.
+# The warnings and the linker option are ours only (BUILD_INTERFACE): they do not travel.
 add_library(penumbra_flags INTERFACE)
 add_library(penumbra::flags ALIAS penumbra_flags)
-target_compile_options(penumbra_flags INTERFACE
-  -ffp-contract=off -fno-fast-math
-  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+set_target_properties(penumbra_flags PROPERTIES EXPORT_NAME flags)
+target_compile_features(penumbra_flags INTERFACE cxx_std_20)
+target_compile_options(penumbra_flags INTERFACE -ffp-contract=off -fno-fast-math
+  "$<BUILD_INTERFACE:-Wall;-Wextra;-Wpedantic;-Wshadow;-Wconversion;-Wno-sign-conversion>")
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC's -Wconversion on float expressions inside glm is noise, not signal.
-  target_compile_options(penumbra_flags INTERFACE -Wno-float-conversion)
+  target_compile_options(penumbra_flags INTERFACE $<BUILD_INTERFACE:-Wno-float-conversion>)
 endif()
 if(PENUMBRA_SANITIZE)
   target_compile_options(penumbra_flags INTERFACE
@@ -20,4 +26,4 @@ target_compile_definitions(penumbra_flags INTERFACE
 # Link only the shared libraries a binary uses. Debian's GCC driver does this by default, its
 # Clang does not: there every test executable loaded OpenImageIO's 260 dependencies (OpenCV,
 # FFmpeg, OpenVDB, ...) at start-up, 0.4 s per test process, 2.4x the GCC stage's test time.
-target_link_options(penumbra_flags INTERFACE LINKER:--as-needed)
+target_link_options(penumbra_flags INTERFACE $<BUILD_INTERFACE:LINKER:--as-needed>)

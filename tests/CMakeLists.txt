@@ -6,11 +6,13 @@ include(GoogleTest)
 set(PENUMBRA_GOLDEN_DIR ${CMAKE_CURRENT_SOURCE_DIR}/golden)
 set(PENUMBRA_TEST_OUT_DIR ${CMAKE_BINARY_DIR}/test-output)
 
-file(GLOB TEST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-add_library(penumbra_test_support STATIC ${TEST_SUPPORT_SOURCES})
-target_include_directories(penumbra_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(penumbra_test_support PUBLIC penumbra::pipeline GTest::gtest PRIVATE OpenImageIO::OpenImageIO)
-target_compile_definitions(penumbra_test_support PUBLIC
+# Golden images and probes come from penumbra::testing (testing/), as for any consumer; the
+# folders are compiled into the tests (testing/golden.h reads these two macros). tests/support/
+# keeps headers shared by several tests.
+add_library(penumbra_test_support INTERFACE)
+target_include_directories(penumbra_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(penumbra_test_support INTERFACE penumbra::testing penumbra::pipeline GTest::gtest)
+target_compile_definitions(penumbra_test_support INTERFACE
   PENUMBRA_GOLDEN_DIR="${PENUMBRA_GOLDEN_DIR}" PENUMBRA_TEST_OUT_DIR="${PENUMBRA_TEST_OUT_DIR}")
 
 # One precompiled header for every test executable: GoogleTest and pipeline/draw.h (the draw
@@ -29,9 +31,10 @@ target_precompile_headers(penumbra_test_pch PRIVATE <gtest/gtest.h> "${PROJECT_S
 # Each folder's tests link the library they test.
 set(TEST_LIBS_pipeline penumbra::pipeline)
 set(TEST_LIBS_scene penumbra::scene)
-set(TEST_LIBS_shadows penumbra::shadows)
+set(TEST_LIBS_shadows penumbra::shadows penumbra::ground_truth)
+set(TEST_LIBS_testing penumbra::testing penumbra::shaders)
 set(TEST_LIBS_app penumbra::app)
-foreach(dir pipeline scene shadows app)
+foreach(dir pipeline scene shadows app testing)
   file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   foreach(src ${TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)

@@ -16,7 +16,7 @@
 #include "app/bench_skips.h"
 #include "app/bench_sweep.h"
 #include "pipeline/image_io.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 
@@ -65,7 +65,7 @@ TEST(BenchQuick, TinySweepWritesCsvMarkdownAndPlots) {
   o.frames = 1;
   o.truth_samples = 16;
   o.algorithms = {"none", "sv-zpass"};
-  o.out_dir = test_output_path("bench_quick");
+  o.out_dir = testkit::output_path("bench_quick");
   o.log = nullptr;
   std::filesystem::remove_all(o.out_dir);
   const app::SweepResult r = app::run_sweep(o);
@@ -176,7 +176,7 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
   o.height = 48;
   o.frames = 1;
   o.blocks = {"skips"};
-  o.out_dir = test_output_path("bench_quick_skips");
+  o.out_dir = testkit::output_path("bench_quick_skips");
   o.log = nullptr;
   std::filesystem::remove_all(o.out_dir);
   const app::SkipsResult r = app::run_skips(o);

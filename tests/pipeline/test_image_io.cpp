@@ -18,7 +18,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 namespace penumbra {
 namespace {
@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 // A fresh folder for the running test under the test output folder.
 fs::path test_dir() {
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir = fs::path(test_output_path("image_io")) / (std::string(info->test_suite_name()) + "." + info->name());
+  const fs::path dir = fs::path(testkit::output_path("image_io")) / (std::string(info->test_suite_name()) + "." + info->name());
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

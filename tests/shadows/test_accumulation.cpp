@@ -7,7 +7,7 @@
 #include "pipeline/image_io.h"
 #include "scene/scene.h"
 #include "shadows/accumulation.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -48,7 +48,7 @@ TEST(Accumulation, VolumesAndShadowMapsAgree) {
     AccumulationTechnique acc;
     acc.render(p, fb, ps, light, cfg, FrameOptions{.width = 160, .height = 120}, t);
     vis[k] = fb.color(1).floats();
-    if (k == 0) write_png(test_output_path("accumulation/default_16.png"), fb.color(0));
+    if (k == 0) write_png(testkit::output_path("accumulation/default_16.png"), fb.color(0));
     for (float v : vis[k]) {
       ASSERT_GE(v, 0.0f);
       ASSERT_LE(v, 1.0f + 1e-6f);

@@ -10,7 +10,7 @@
 
 #include "pipeline/image_io.h"
 #include "shadows/error_metrics.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -117,7 +117,7 @@ TEST(ErrorMetrics, HeatmapPng) {
   const std::vector<float> truth = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
   const std::vector<float> test = {0.0f, 0.5f / 3.0f, 0.5f, 1.0f, 0.25f, 0.9f};
   const std::vector<std::uint8_t> mask = {1, 1, 1, 1, 1, 0};
-  const std::string path = test_output_path("error_metrics/heatmap.png");
+  const std::string path = testkit::output_path("error_metrics/heatmap.png");
   write_error_heatmap(path, test.data(), truth.data(), mask, w, h);
   const Image img = read_image(path);
   ASSERT_EQ(img.width, w);

@@ -9,7 +9,7 @@
 #include <algorithm>
 
 #include <glm/gtc/matrix_transform.hpp>
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 
@@ -37,7 +37,7 @@ void expect_same_buffers(const Framebuffer& a, const Framebuffer& b) {
 
 TEST(Frame, DefaultSceneMatchesGolden) {
   const Framebuffer fb = render_default(320, 240, PipelineOptions{.threads = 2});
-  EXPECT_TRUE(matches_golden("frame/default_320x240", fb.color(0)));
+  EXPECT_TRUE(testkit::matches_golden("frame/default_320x240", fb.color(0)));
 }
 
 TEST(Frame, IdenticalForAnyThreadCount) {

@@ -7,7 +7,7 @@
 #include "shadows/penumbra_wedge.h"
 #include "shadows/shadow_map.h"
 #include "shadows/shadow_volume.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -43,9 +43,9 @@ Framebuffer shadow_map_frame(ShadowFilter f, int threads) {
 
 }  // namespace
 
-TEST(GoldenBunny, ShadowMap) { EXPECT_TRUE(matches_golden("bunny/shadowmap", shadow_map_frame(ShadowFilter::Hard, 2).color(0))); }
-TEST(GoldenBunny, Pcf) { EXPECT_TRUE(matches_golden("bunny/pcf", shadow_map_frame(ShadowFilter::Pcf, 2).color(0))); }
-TEST(GoldenBunny, Pcss) { EXPECT_TRUE(matches_golden("bunny/pcss", shadow_map_frame(ShadowFilter::Pcss, 2).color(0))); }
+TEST(GoldenBunny, ShadowMap) { EXPECT_TRUE(testkit::matches_golden("bunny/shadowmap", shadow_map_frame(ShadowFilter::Hard, 2).color(0))); }
+TEST(GoldenBunny, Pcf) { EXPECT_TRUE(testkit::matches_golden("bunny/pcf", shadow_map_frame(ShadowFilter::Pcf, 2).color(0))); }
+TEST(GoldenBunny, Pcss) { EXPECT_TRUE(testkit::matches_golden("bunny/pcss", shadow_map_frame(ShadowFilter::Pcss, 2).color(0))); }
 
 TEST(GoldenBunny, PcssSameForAnyThreadCount) {
   const Framebuffer a = shadow_map_frame(ShadowFilter::Pcss, 1), b = shadow_map_frame(ShadowFilter::Pcss, 3);
@@ -60,7 +60,7 @@ TEST(GoldenBunny, ShadowVolumes) {
   ShadowVolumeTechnique tech;
   const scene::Light lights[1] = {bunny().light};
   tech.render(p, fb, bunny(), lights, ShadowVolumeSettings{}, frame(), t);
-  EXPECT_TRUE(matches_golden("bunny/sv_zfail", fb.color(0)));
+  EXPECT_TRUE(testkit::matches_golden("bunny/sv_zfail", fb.color(0)));
 }
 
 TEST(GoldenBunny, Accumulated16) {
@@ -72,7 +72,7 @@ TEST(GoldenBunny, Accumulated16) {
   cfg.samples = 16;
   const AreaLight light = area_light_from(bunny().light, caster_bounds(bunny()).centre());
   tech.render(p, fb, bunny(), light, cfg, frame(), t);
-  EXPECT_TRUE(matches_golden("bunny/accum16", fb.color(0)));
+  EXPECT_TRUE(testkit::matches_golden("bunny/accum16", fb.color(0)));
 }
 
 namespace {
@@ -94,7 +94,7 @@ Framebuffer wedge_frame(const AreaLight& light, WedgeCoverage coverage) {
 // of the same centre (lookup-table coverage): the two configurations of `--algo wedges`.
 TEST(GoldenBunny, WedgesSphereExact) {
   const AreaLight light = area_light_from(bunny().light, caster_bounds(bunny()).centre());
-  EXPECT_TRUE(matches_golden("bunny/wedges_sphere", wedge_frame(light, WedgeCoverage::Exact).color(0)));
+  EXPECT_TRUE(testkit::matches_golden("bunny/wedges_sphere", wedge_frame(light, WedgeCoverage::Exact).color(0)));
 }
 
 TEST(GoldenBunny, WedgesRectLut) {
@@ -102,5 +102,5 @@ TEST(GoldenBunny, WedgesRectLut) {
   l.shape = scene::LightShape::Rect;
   l.size = glm::vec2(1.2f, 0.6f);
   const AreaLight light = area_light_from(l, caster_bounds(bunny()).centre());
-  EXPECT_TRUE(matches_golden("bunny/wedges_rect_lut", wedge_frame(light, WedgeCoverage::Lut).color(0)));
+  EXPECT_TRUE(testkit::matches_golden("bunny/wedges_rect_lut", wedge_frame(light, WedgeCoverage::Lut).color(0)));
 }

@@ -17,7 +17,7 @@
 #include "shadows/error_metrics.h"
 #include "shadows/frame.h"
 #include "shadows/ground_truth.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -464,5 +464,5 @@ TEST(GroundTruth, DISABLED_FullFrameTiming) {
               1000.0 * static_cast<double>(c1 - c0) / CLOCKS_PER_SEC,
               static_cast<double>(surfaces) * kDefaultGroundTruthSamples /
                   std::chrono::duration<double>(t2 - t1).count() * 1e-6);
-  write_exr(test_output_path("ground_truth/default_1024.vis.exr"), img.visibility.data(), w, h, 1);
+  write_exr(testkit::output_path("ground_truth/default_1024.vis.exr"), img.visibility.data(), w, h, 1);
 }

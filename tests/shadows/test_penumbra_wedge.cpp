@@ -20,7 +20,7 @@
 #include "shadows/error_metrics.h"
 #include "shadows/ground_truth.h"
 #include "shadows/penumbra_wedge.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -64,7 +64,7 @@ void write_visibility_png(const std::string& file, const std::vector<float>& v, 
     rgba[4 * i + 2] = v[i] > 1.0f + 1e-4f ? 255 : b;
     rgba[4 * i + 3] = 255;
   }
-  write_png(test_output_path(file), rgba.data(), w, h);
+  write_png(testkit::output_path(file), rgba.data(), w, h);
 }
 
 std::vector<float> target1(const Framebuffer& fb) { return fb.color(1).floats(); }
@@ -405,7 +405,7 @@ TEST(PenumbraWedge, StraightEdgeMatchesTheClosedForm) {
         const WedgeFrame f = render_wedges(ps, light, cfg, 200, 150);
         const std::string name = std::string("penumbra_wedge/edge_") + (shape == LightShape::Sphere ? "sphere" : "rect");
         if (ex == Extrusion::Gs && cov == WedgeCoverage::Exact) {
-          write_png(test_output_path(name + "_lit.png"), f.fb.color(0));
+          write_png(testkit::output_path(name + "_lit.png"), f.fb.color(0));
           write_visibility_png(name + "_vis.png", f.raw, 200, 150);
         }
         const EdgeCheck r = check_edge(f, ps, light);
@@ -477,7 +477,7 @@ TEST(PenumbraWedge, CpuEqualsGsAndEverySkipChangesNothing) {
       const AreaLight light = wedge_area_light(ps, cfg);
       const WedgeFrame ref = render_wedges(ps, light, cfg, 240, 180);
       const std::string name = std::string("penumbra_wedge/") + (bunny ? "bunny" : "default") + (shape == LightShape::Sphere ? "_sphere" : "_rect");
-      write_png(test_output_path(name + "_lit.png"), ref.fb.color(0));
+      write_png(testkit::output_path(name + "_lit.png"), ref.fb.color(0));
       write_visibility_png(name + "_vis.png", ref.raw, 240, 180);
       EXPECT_GT(ref.stats.wedges, 100u);
       EXPECT_TRUE(ref.stats.umbra_zpass);
@@ -583,9 +583,9 @@ TEST(PenumbraWedge, BunnyAgainstAccumulatedHardShadowsAndGroundTruth) {
                 tag.c_str(), radius, vs_acc.mae, vs_acc.rmse, vs_acc.max_err, 100.0 * vs_acc.frac_over_005, vs_gt.mae, acc_gt.mae, vs_acc.pixels);
     RecordProperty("bunny_" + tag + "_mae_vs_accumulation", std::to_string(vs_acc.mae));
     RecordProperty("bunny_" + tag + "_mae_vs_ground_truth", std::to_string(vs_gt.mae));
-    write_png(test_output_path("penumbra_wedge/bunny_" + tag + "_wedges.png"), f.fb.color(0));
-    write_png(test_output_path("penumbra_wedge/bunny_" + tag + "_accumulation.png"), acc.color(0));
-    write_error_heatmap(test_output_path("penumbra_wedge/bunny_" + tag + "_error.png"), wv.data(), av.data(), mask, w, h);
+    write_png(testkit::output_path("penumbra_wedge/bunny_" + tag + "_wedges.png"), f.fb.color(0));
+    write_png(testkit::output_path("penumbra_wedge/bunny_" + tag + "_accumulation.png"), acc.color(0));
+    write_error_heatmap(testkit::output_path("penumbra_wedge/bunny_" + tag + "_error.png"), wv.data(), av.data(), mask, w, h);
     EXPECT_GT(vs_acc.pixels, 5000u);
     (radius < 1.0f ? small_mae : large_mae) = vs_acc.mae;
   }
@@ -685,7 +685,7 @@ TEST(PenumbraWedge, LightTouchingTheCasterStaysInRangeAndDeterministic) {
   const WedgeFrame b = render_wedges(ps, light, cfg, 160, 120, 2);
   cfg.extrusion = Extrusion::Gs;
   const WedgeFrame c = render_wedges(ps, light, cfg, 160, 120, 2);
-  write_png(test_output_path("penumbra_wedge/light_touching.png"), a.fb.color(0));
+  write_png(testkit::output_path("penumbra_wedge/light_touching.png"), a.fb.color(0));
   write_visibility_png("penumbra_wedge/light_touching_vis.png", a.raw, 160, 120);
   write_visibility_png("penumbra_wedge/light_touching_umbra.png", a.umbra, 160, 120);
   std::printf("light touching: zpass %d wedges %llu clamped %llu\n", a.stats.umbra_zpass, (unsigned long long)a.stats.wedges, (unsigned long long)a.stats.wedges_clamped);

@@ -17,7 +17,7 @@
 #include "shaders/shadow_map.h"
 #include "shadows/shadow_map.h"
 #include "tests/support/frame_bytes.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -45,8 +45,8 @@ TEST(ShadowMap, DefaultSceneAllFilters) {
     cfg.filter = f;
     cfg.resolution = 1024;
     const Framebuffer fb = render(ps, cfg, 320, 240);
-    write_png(test_output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".png"), fb.color(0));
-    write_exr(test_output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".vis.exr"), fb.color(1));
+    write_png(testkit::output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".png"), fb.color(0));
+    write_exr(testkit::output_path("shadow_map/default_" + std::to_string(static_cast<int>(f)) + ".vis.exr"), fb.color(1));
     // Visibility in [0, 1], no NaN (contract 3).
     for (float v : fb.color(1).floats()) {
       ASSERT_GE(v, 0.0f);

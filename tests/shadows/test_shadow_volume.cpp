@@ -12,7 +12,7 @@
 #include "scene/scene.h"
 #include "shaders/shadow_volume.h"
 #include "shadows/shadow_volume.h"
-#include "tests/support/golden.h"
+#include "testing/golden.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
@@ -61,7 +61,7 @@ TEST(ShadowVolume, DefaultSceneCpuEqualsGsAndZPassEqualsZFail) {
       SCOPED_TRACE(testing::Message() << "counting " << static_cast<int>(counting) << " extrusion " << static_cast<int>(ex));
       if (ref.empty()) {
         ref = stencil(f);
-        write_png(test_output_path("shadow_volume/default.png"), f.fb.color(0));
+        write_png(testkit::output_path("shadow_volume/default.png"), f.fb.color(0));
         EXPECT_GT(f.stats.silhouette_edges, 0u);
       } else {
         EXPECT_EQ(stencil(f), ref);
@@ -120,8 +120,8 @@ TEST(ShadowVolume, CameraInsideVolumeZFailRightZPassInverted) {
   ShadowVolumeSettings zf, zp;
   zp.counting = VolumeCounting::ZPass;
   const SvFrame a = render_sv(ps, zf, 96, 72), b = render_sv(ps, zp, 96, 72);
-  write_stencil_png(test_output_path("shadow_volume/inside_zfail_stencil.png"), a.fb);
-  write_stencil_png(test_output_path("shadow_volume/inside_zpass_stencil.png"), b.fb);
+  write_stencil_png(testkit::output_path("shadow_volume/inside_zfail_stencil.png"), a.fb);
+  write_stencil_png(testkit::output_path("shadow_volume/inside_zpass_stencil.png"), b.fb);
   const CameraMatrices cam = camera_matrices_infinite(ps.camera, 96, 72);
   int checked = 0, zpass_inverted = 0;
   for (int y = 0; y < 72; ++y)
@@ -157,7 +157,7 @@ TEST(ShadowVolume, StencilCountEqualsCrossingsOnRandomRays) {
     if (o.casts_shadow) { ASSERT_TRUE(o.closed); }
   }
   const SvFrame f = render_sv(ps, ShadowVolumeSettings{}, 160, 120);
-  write_stencil_png(test_output_path("shadow_volume/torus_stencil.png"), f.fb);
+  write_stencil_png(testkit::output_path("shadow_volume/torus_stencil.png"), f.fb);
   const CameraMatrices cam = camera_matrices_infinite(ps.camera, 160, 120);
   const glm::vec4 L = homogeneous_light(ps.light);
   int checked = 0, nonzero = 0;
