@@ -105,7 +105,7 @@ struct GoldenReport {
 
 struct GoldenOptions {
   std::string golden_dir;            // empty: golden_dir()
-  std::string output_dir;            // empty: output_dir()
+  std::string output_dir;            // failure folder <output_dir>/<name>; empty: failure_dir(name)
 };
 
 // Compares `target` (converted to RGBA8 as write_png converts it) with <golden_dir>/<name>.png.
