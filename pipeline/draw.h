@@ -4,7 +4,6 @@
 // Shaders are template parameters, so they inline into the loops:
 //   struct VS { Out operator()(const Vertex&) const; };                 // Out is Varyings
 //   struct FS { R operator()(const In&, const FragCoord&) const; };     // or (In, FragCoord, Quad<In>)
-//                                                // or (In, FragCoord, Quad<In>, FS::QuadShared&)
 // where R is void (no colour), glm::vec4, FragmentOutput, or std::optional of either
 // (nullopt = discard); or a lane shader (pipeline/fragment_lanes.h), called once per 2x2 quad:
 //   struct FS { template <int N> std::array<lanes::Vec4<N>, T> shade(const FragmentLanes<In, N>&) const; }; A fragment shader that writes gl_FragDepth returns FragmentOutput and
@@ -194,51 +193,14 @@ template <class T> struct is_optional<std::optional<T>> : std::true_type {};
 template <class FS, class V>
 constexpr bool fs_takes_quad = requires(const FS& fs, const V& v, const FragCoord& f, const Quad<V>& q) { fs(v, f, q); };
 
-// Optional per-quad scratch of a fragment shader that takes the quad (issue 8): with
-//   using QuadShared = T;   // default-constructible
-//   R operator()(const V&, const FragCoord&, const Quad<V>&, T& shared) const;
-// the pipeline value-initializes one T per 2x2 quad (per fragment for lines and points, whose
-// quads repeat one lane) and passes that same T to each of the quad's shaded lanes, one after
-// the other in lane order on one thread. It is where a lane leaves what the other lanes of
-// its quad would compute again, the way GPU lanes of a quad share values through quad
-// operations: the shadow shaders' receiver-plane gradient (three light-space projections,
-// the same for all four lanes) is computed by the first lane that needs it and read by the
-// rest. Filled lazily by the shader, not by the pipeline up front: a quad whose lanes all fail
-// the depth test or skip the lookup (facing away from the light) pays nothing. The contract
-// for exactness is the shader's: what it reads from T must be what it would have computed.
-struct NoQuadShared {};
-template <class FS>
-struct fs_quad_shared { using type = NoQuadShared; };
-template <class FS>
-  requires requires { typename FS::QuadShared; }
-struct fs_quad_shared<FS> { using type = typename FS::QuadShared; };
-template <class FS>
-using fs_quad_shared_t = typename fs_quad_shared<FS>::type;
-// (fs_quad_shared_t in the parameter list, not FS::QuadShared: Clang 14 makes a missing type
-// there a hard error rather than a false requirement.)
-template <class FS, class V>
-constexpr bool fs_shares_quad =
-    requires { typename FS::QuadShared; } &&
-    requires(const FS& fs, const V& v, const FragCoord& f, const Quad<V>& q, fs_quad_shared_t<FS>& s) { fs(v, f, q, s); };
-
 template <class FS, class V>
 auto fs_result_type() {
   if constexpr (fs_has_lanes<FS, V>) return std::type_identity<FragmentOutput>{};   // colours from shade<N>
-  else if constexpr (fs_shares_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>(), std::declval<fs_quad_shared_t<FS>&>()))>{};
   else if constexpr (fs_takes_quad<FS, V>) return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>(), std::declval<const Quad<V>&>()))>{};
   else return std::type_identity<decltype(std::declval<const FS&>()(std::declval<const V&>(), std::declval<const FragCoord&>()))>{};
 }
 template <class FS, class V>
 using fs_result_t = typename decltype(fs_result_type<FS, V>())::type;
-
-// Optional memory hint of a fragment shader: `void prefetch(const V& in) const` starts the
-// loads a fragment will make (a shadow map texel, a texture footprint) without using them.
-// shade_quad calls it for every covered lane of a quad before it shades the first, so the
-// quad's cache misses overlap instead of following one another (issue 8: a shadow lookup in
-// a 2048^2 map misses on nearly every fragment, since neighbouring pixels are several texels
-// apart). A hint changes no value: the shader reads the same texels afterwards.
-template <class FS, class V>
-constexpr bool fs_prefetches = requires(const FS& fs, const V& v) { fs.prefetch(v); };
 
 template <class FS>
 constexpr bool fs_writes_depth() {
@@ -548,10 +510,7 @@ struct FragmentStage {
   }();
   static constexpr bool kMayDiscard = !kLanes && is_optional<R>::value;
   static constexpr bool kWritesDepth = !kLanes && fs_writes_depth<FS>();
-  static constexpr bool kSharesQuad = !kLanes && fs_shares_quad<FS, V>;
-  static constexpr bool kWantsQuad = !kLanes && (fs_takes_quad<FS, V> || kSharesQuad);
-  static constexpr bool kPrefetches = !kLanes && fs_prefetches<FS, V>;
-  using QuadShared = fs_quad_shared_t<FS>;   // NoQuadShared without the hook
+  static constexpr bool kWantsQuad = !kLanes && fs_takes_quad<FS, V>;
 
   const FS* fs;
   const DrawState* st;
@@ -590,10 +549,9 @@ struct FragmentStage {
     (write_output<T>(x, y, c[T]), ...);
   }
 
-  // One covered fragment. `quad` is null unless the shader takes derivatives; `shared` is
-  // the quad's scratch (fs_shares_quad), null unless the shader has one.
+  // One covered fragment. `quad` is null unless the shader takes derivatives.
   void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
-                const Quad<V>* quad, QuadShared* shared, const glm::vec3& bary) {
+                const Quad<V>* quad, const glm::vec3& bary) {
     if constexpr (kLanes) {
       // A line or point fragment: a quad of four copies of it (derivatives 0), lane 0 used.
       const QuadInputs<V> q = QuadInputs<V>::broadcast(in);
@@ -603,9 +561,9 @@ struct FragmentStage {
       quad_lanes(x, y, 1u, q, zs, iws, front, prim, barys);
     } else {
       if (watched && x == watch.x && y == watch.y) [[unlikely]]
-        fragment_impl<true>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
+        fragment_impl<true>(x, y, z, inv_w, front, prim, in, quad, bary);
       else
-        fragment_impl<false>(x, y, z, inv_w, front, prim, in, quad, shared, bary);
+        fragment_impl<false>(x, y, z, inv_w, front, prim, in, quad, bary);
     }
   }
 
@@ -613,7 +571,7 @@ struct FragmentStage {
   // recording code at all.
   template <bool kWatch>
   void fragment_impl(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
-                     const Quad<V>* quad, [[maybe_unused]] QuadShared* shared, const glm::vec3& bary) {
+                     const Quad<V>* quad, [[maybe_unused]] const glm::vec3& bary) {
     ++stats->fragments;
     constexpr bool watching = kWatch;
     RecordedFragment rf;
@@ -642,10 +600,7 @@ struct FragmentStage {
     fc.primitive_id = prim;
     Shaded s;
     ++stats->fragments_shaded;
-    if constexpr (kSharesQuad) {
-      if constexpr (std::is_void_v<R>) (*fs)(in, fc, *quad, *shared);
-      else normalize_output((*fs)(in, fc, *quad, *shared), s);
-    } else if constexpr (kWantsQuad) {
+    if constexpr (kWantsQuad) {
       if constexpr (std::is_void_v<R>) (*fs)(in, fc, *quad);
       else normalize_output((*fs)(in, fc, *quad), s);
     } else {
@@ -1193,7 +1148,7 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
         if (!(mask >> l & 1)) continue;
         const float z = interpolate_depth(s, lin[l]);
         const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-        stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, t.v[0], nullptr, nullptr,
+        stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, t.v[0], nullptr,
                        glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
       }
       return;
@@ -1202,30 +1157,12 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
   if constexpr (FragmentStage<V, FS>::kWantsQuad) {
     Quad<V> q;
     for (int l = 0; l < 4; ++l) q.lane[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
-    typename FragmentStage<V, FS>::QuadShared shared{};
-    if constexpr (FragmentStage<V, FS>::kPrefetches)
-      for (int l = 0; l < 4; ++l)
-        if (mask >> l & 1) stage.fs->prefetch(q.lane[l]);
     for (int l = 0; l < 4; ++l) {
       if (!(mask >> l & 1)) continue;
       q.index = l;
       const float z = interpolate_depth(s, lin[l]);
       const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q, &shared,
-                     glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
-    }
-  } else if constexpr (FragmentStage<V, FS>::kPrefetches) {
-    V in[4];
-    for (int l = 0; l < 4; ++l)
-      if (mask >> l & 1) {
-        in[l] = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
-        stage.fs->prefetch(in[l]);
-      }
-    for (int l = 0; l < 4; ++l) {
-      if (!(mask >> l & 1)) continue;
-      const float z = interpolate_depth(s, lin[l]);
-      const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in[l], nullptr, nullptr,
+      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, q.lane[l], &q,
                      glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
     }
   } else {
@@ -1234,7 +1171,7 @@ PENUMBRA_HOT_INLINE void shade_quad(const RasterTriangle<V>& t, int qx, int qy, 
       const V in = interpolate_varyings(t.v[0], t.v[1], t.v[2], persp[l], lin[l]);
       const float z = interpolate_depth(s, lin[l]);
       const float iw = lin[l][0] * s.inv_w[0] + lin[l][1] * s.inv_w[1] + lin[l][2] * s.inv_w[2];
-      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in, nullptr, nullptr,
+      stage.fragment(qx + (l & 1), qy + (l >> 1), z, iw, s.front_facing, t.primitive_id, in, nullptr,
                      glm::vec3(persp[l][0], persp[l][1], persp[l][2]));
     }
   }
@@ -1317,10 +1254,9 @@ void raster_line_in_tile(const RasterLine<V>& l, const Rect& tile, FragmentStage
     if constexpr (FragmentStage<V, FS>::kWantsQuad) {
       Quad<V> q;
       q.lane.fill(in);  // lines and points have no neighbours in a quad: derivatives are 0
-      typename FragmentStage<V, FS>::QuadShared shared{};
-      stage.fragment(x, y, z, iw, true, l.primitive_id, in, &q, &shared, glm::vec3(persp[0], persp[1], 0.0f));
+      stage.fragment(x, y, z, iw, true, l.primitive_id, in, &q, glm::vec3(persp[0], persp[1], 0.0f));
     } else {
-      stage.fragment(x, y, z, iw, true, l.primitive_id, in, nullptr, nullptr, glm::vec3(persp[0], persp[1], 0.0f));
+      stage.fragment(x, y, z, iw, true, l.primitive_id, in, nullptr, glm::vec3(persp[0], persp[1], 0.0f));
     }
   });
 }
@@ -1331,10 +1267,9 @@ void raster_point_in_tile(const RasterPoint<V>& p, const Rect& tile, float size,
     if constexpr (FragmentStage<V, FS>::kWantsQuad) {
       Quad<V> q;
       q.lane.fill(p.v);
-      typename FragmentStage<V, FS>::QuadShared shared{};
-      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, &q, &shared, glm::vec3(1, 0, 0));
+      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, &q, glm::vec3(1, 0, 0));
     } else {
-      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, nullptr, nullptr, glm::vec3(1, 0, 0));
+      stage.fragment(x, y, p.w.z, p.w.inv_w, true, p.primitive_id, p.v, nullptr, glm::vec3(1, 0, 0));
     }
   });
 }

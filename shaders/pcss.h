@@ -315,13 +315,7 @@ struct PcssFS {
                                });
   }
 
-  using QuadShared = ShadowQuadShare;   // the pipeline's per-quad scratch (pipeline/draw.h)
-  FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q,
-                            ShadowQuadShare& share) const {
-    return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
-                            reject_facing_away, [&] { return pcss(shadow_coord(in, &q, &share), f.pixel); });
-  }
-  // The same fragment without a quad to share with: every lane projects for itself.
+  // The per-fragment form: the scalar reference the lane form is tested against.
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
     return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,

@@ -55,7 +55,7 @@ struct ShadowReceiverVS {
 // plus the receiver plane's depth gradient d(ref)/d(uv) (Isidoro 2006, "receiver plane depth
 // bias") from the quad's screen-space derivatives, so every filter tap compares against the
 // receiver's own plane instead of the fragment's single depth (no acne under wide kernels).
-// The gradient costs three more projections and two divisions per quad (ShadowQuadShare), so a policy
+// The gradient costs three more projections and two divisions per quad, so a policy
 // that says needs_receiver_plane() == false (all its taps sit at uv itself) gets dref_duv = 0
 // (receiver_plane_quad below); a policy without that member always gets the gradient.
 struct ShadowCoord {
@@ -97,57 +97,21 @@ inline glm::vec2 receiver_plane_gradient(const glm::vec3& p0, const glm::vec3& p
   return glm::vec2(0.0f);
 }
 
-// The part of shadow_coord that is the same for the four lanes of a quad: the projections of
-// lanes 0, 1 and 2 and the receiver-plane gradient through them. The shadow shaders keep one
-// per quad (FS::QuadShared, the pipeline's per-quad scratch, pipeline/draw.h): the first lane
-// that needs it fills it, the others read it, so a lit quad makes 4 projections and 1
-// gradient instead of 16 and 4 (issue 8). The same floats: project_to_shadow_map and
-// receiver_plane_gradient are pure functions of the lanes, so a lane reading them gets the
-// bits it would have computed.
-struct ShadowQuadShare {
-  bool filled = false;
-  bool in_map[3] = {false, false, false};   // project_to_shadow_map's result, lanes 0, 1, 2
-  glm::vec3 p[3]{};
-  glm::vec2 dref_duv{0.0f};
-
-  template <class V>
-  void fill(const Quad<V>& quad) {
-    if (filled) return;
-    filled = true;
-    for (int k = 0; k < 3; ++k) in_map[k] = project_to_shadow_map(quad.lane[k].light_clip, p[k]);
-    if (in_map[0] && in_map[1] && in_map[2]) dref_duv = receiver_plane_gradient(p[0], p[1], p[2]);
-  }
-};
-
-// `quad` null: no gradient (dref_duv = 0). `share` (optional, needs `quad`): the quad's
-// ShadowQuadShare, filled here if no lane has yet; when `in` is the quad's own lane 0, 1 or 2
-// (the object quad->lane[quad->index], as the pipeline passes it) its projection is read
-// from there too.
+// The per-fragment reference of the lane form below. `quad` null: no gradient (dref_duv = 0).
 template <class V>
-ShadowCoord shadow_coord(const V& in, const Quad<V>* quad, ShadowQuadShare* share = nullptr) {
+ShadowCoord shadow_coord(const V& in, const Quad<V>* quad) {
   ShadowCoord sc;
   glm::vec3 p;
-  if (share && quad && quad->index < 3 && &in == &quad->lane[quad->index]) {
-    share->fill(*quad);
-    if (!share->in_map[quad->index]) return sc;
-    p = share->p[quad->index];
-  } else if (!project_to_shadow_map(in.light_clip, p)) {
-    return sc;
-  }
+  if (!project_to_shadow_map(in.light_clip, p)) return sc;
   sc.inside = p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f;
   sc.uv = glm::vec2(p);
   sc.ref = std::clamp(p.z, 0.0f, 1.0f);
   sc.light_depth = in.light_depth;
   if (quad) {
-    if (share) {
-      share->fill(*quad);
-      sc.dref_duv = share->dref_duv;
-    } else {
-      glm::vec3 p1, p2, p0;
-      if (project_to_shadow_map(quad->lane[0].light_clip, p0) && project_to_shadow_map(quad->lane[1].light_clip, p1) &&
-          project_to_shadow_map(quad->lane[2].light_clip, p2))
-        sc.dref_duv = receiver_plane_gradient(p0, p1, p2);
-    }
+    glm::vec3 p1, p2, p0;
+    if (project_to_shadow_map(quad->lane[0].light_clip, p0) && project_to_shadow_map(quad->lane[1].light_clip, p1) &&
+        project_to_shadow_map(quad->lane[2].light_clip, p2))
+      sc.dref_duv = receiver_plane_gradient(p0, p1, p2);
   }
   return sc;
 }
@@ -171,31 +135,6 @@ inline float shadow_scaled_coord(float c, int size) {
   if (c != c) c = 0.0f;
   return std::clamp(c * static_cast<float>(size), -16777216.0f, 16777216.0f);
 }
-// Memory hint for a filter about to read the texels [x - r, x + r] x [y - r, y + r] around
-// the texel under light-clip position `lc` (FragmentStage's prefetch hook, pipeline/draw.h):
-// one prefetch per row end, clamped to the map. Only a hint: no value depends on it, so it
-// need not round exactly as the lookup does. Forced inline, like the prefetch members that
-// call it: GCC 12 marks an out-of-line function whose only effect is __builtin_prefetch as
-// const and deletes its calls (checked: no prefetcht0 in the objects without it).
-PENUMBRA_HOT_INLINE void prefetch_shadow_texels(const Texture2D& m, const glm::vec4& lc, int r) {
-#if defined(__GNUC__)
-  if (!(lc.w > 1e-20f)) return;
-  const float u = (lc.x / lc.w * 0.5f + 0.5f) * static_cast<float>(m.width());
-  const float v = (lc.y / lc.w * 0.5f + 0.5f) * static_cast<float>(m.height());
-  if (!(u > -1.0f && v > -1.0f && u < static_cast<float>(m.width() + 1) && v < static_cast<float>(m.height() + 1))) return;
-  const int x = static_cast<int>(u), y = static_cast<int>(v);
-  const int x0 = std::clamp(x - r, 0, m.width() - 1), x1 = std::clamp(x + r, 0, m.width() - 1);
-  const int y0 = std::clamp(y - r, 0, m.height() - 1), y1 = std::clamp(y + r, 0, m.height() - 1);
-  const float* d = m.data();
-  for (int yy = y0; yy <= y1; ++yy) {
-    __builtin_prefetch(d + m.index(x0, yy));
-    if (x1 != x0) __builtin_prefetch(d + m.index(x1, yy));
-  }
-#else
-  (void)m; (void)lc; (void)r;
-#endif
-}
-
 inline bool shadow_texel_lit(const Texture2D& m, int x, int y, float ref) {
   if (x < 0 || y < 0 || x >= m.width() || y >= m.height()) return true;  // border depth 1 >= ref
   const float d = m.data()[m.index(x, y)];
@@ -283,8 +222,7 @@ inline lanes::Mask<N> project_to_shadow_map(const lanes::Vec4<N>& lc, lanes::Vec
 }
 
 // shadow_coord over lanes. The receiver plane comes from quad lanes 0, 1 and 2, which every
-// lane of the quad shares: computed once per invocation, in scalar code, and broadcast (the
-// work QuadShared shared before, now ordinary shader code).
+// lane of the quad shares: computed once per invocation, in scalar code, and broadcast.
 template <int N>
 inline ShadowCoordLanes<N> shadow_coord(const FragmentLanes<ShadowReceiverVaryings, N>& f, bool receiver_plane) {
   using F = lanes::Float<N>;
@@ -421,7 +359,6 @@ constexpr bool policy_wants_plane(const Policy& policy) {
 struct HardShadow {
   const Texture2D* map = nullptr;
   static constexpr bool needs_receiver_plane() { return false; }  // one tap at uv: no plane
-  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 0); }
   static constexpr int prefetch_radius() { return 0; }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
@@ -445,7 +382,6 @@ struct HardShadow {
 struct BilinearShadow {
   const Texture2D* map = nullptr;
   static constexpr bool needs_receiver_plane() { return false; }  // one compare at uv, ref
-  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, 1); }
   static constexpr int prefetch_radius() { return 1; }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
@@ -474,7 +410,6 @@ struct PcfShadow {
   // n = 1 has one tap at offset (0, 0), where the plane adds dref_duv * 0 = +0 to ref (the
   // gradient is clamped finite): the same compare without it.
   bool needs_receiver_plane() const { return n > 1; }
-  PENUMBRA_HOT_INLINE void prefetch(const glm::vec4& light_clip) const { prefetch_shadow_texels(*map, light_clip, n / 2 + (bilinear ? 1 : 0)); }
   int prefetch_radius() const { return n / 2 + (bilinear ? 1 : 0); }
   float operator()(const ShadowCoord& sc) const {
     if (!sc.inside) return 1.0f;
@@ -636,28 +571,11 @@ struct ShadowedLambertFS {
                                [&](lanes::Mask<N> need) { return visibility_lanes(visibility, sc, need); });
   }
 
-  // The per-fragment forms below are the scalar references of the lane form (and what the
-  // per-quad scratch tests drive).
-  using QuadShared = ShadowQuadShare;   // the pipeline's per-quad scratch (pipeline/draw.h)
-  FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q,
-                            ShadowQuadShare& share) const {
-    return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
-                            reject_facing_away, [&] {
-                              const Quad<ShadowReceiverVaryings>* rq = receiver_plane_quad(visibility, q);
-                              return visibility(shadow_coord(in, rq, rq ? &share : nullptr));
-                            });
-  }
-  // The same fragment without a quad to share with: every lane projects for itself.
+  // The per-fragment form: the scalar reference the lane form is tested against.
   FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f,
                             const Quad<ShadowReceiverVaryings>& q) const {
     return shadowed_lambert(in.world_position, in.world_normal, f.front_facing, light_position, light_color, albedo, ambient,
                             reject_facing_away, [&] { return visibility(shadow_coord(in, receiver_plane_quad(visibility, q))); });
-  }
-  // The pipeline's memory hint (fs_prefetches, pipeline/draw.h), for policies that have one.
-  PENUMBRA_HOT_INLINE void prefetch(const ShadowReceiverVaryings& in) const
-    requires requires(const Visibility& v, const glm::vec4& lc) { v.prefetch(lc); }
-  {
-    visibility.prefetch(in.light_clip);
   }
 };
 

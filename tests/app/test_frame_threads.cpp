@@ -23,7 +23,10 @@ void expect_same(const Framebuffer& a, const Framebuffer& b, const std::string& 
 
 }  // namespace
 
-TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountOverTwoFrames) {
+// The lane width of the fragment shaders (PipelineOptions::simd, --simd) is checked the same
+// way: every thread count at 4 lanes against the 1-lane (scalar) reference at 1 thread, with
+// the linear colour target 2 compared too.
+TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountAndLaneWidthOverTwoFrames) {
   const scene::Scene sc = scene::make_default_scene();
   scene::Scene side = sc;   // frame 1 touches tiles that are sky in frame 2
   side.camera.eye = glm::vec3(-6.0f, 0.8f, 1.0f);
@@ -36,8 +39,8 @@ TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountOverTwoFrames) {
     a.algo = algo;
     a.shadow_res = 512;
     a.samples = 4;
-    auto render = [&](int threads) {
-      Pipeline p(PipelineOptions{.threads = threads});
+    auto render = [&](int threads, Simd simd) {
+      Pipeline p(PipelineOptions{.threads = threads, .simd = simd});
       Framebuffer fb = shadows::make_frame_buffer(fo.width, fo.height);
       shadows::PassTimes t;
       app::FrameStats st;
@@ -45,41 +48,13 @@ TEST(FrameThreads, EveryAlgorithmIdenticalForAnyThreadCountOverTwoFrames) {
       app::render_algorithm(p, fb, p2, sc, a, fo, t, st);
       return fb;
     };
-    const Framebuffer ref = render(1);
-    for (int threads : {2, 3, 8}) expect_same(ref, render(threads), algo + " at " + std::to_string(threads) + " threads");
-  }
-}
-
-// The lane width of the fragment shaders (PipelineOptions::simd, --simd) changes no byte of any
-// algorithm's frame: colour 0, visibility, the linear colour target 2, depth and stencil, at
-// 1 and 3 threads, against the one-lane (scalar) reference.
-TEST(FrameThreads, EveryAlgorithmIdenticalAtEveryLaneWidth) {
-  const scene::Scene sc = scene::make_default_scene();
-  const shadows::PreparedScene ps = shadows::prepare(sc);
-  shadows::FrameOptions fo;
-  fo.width = 200;
-  fo.height = 150;
-  for (const std::string& algo : app::algorithm_names()) {
-    app::AlgoArgs a;
-    a.algo = algo;
-    a.shadow_res = 512;
-    a.samples = 4;
-    auto render = [&](int threads, Simd simd) {
-      Pipeline p(PipelineOptions{.threads = threads, .simd = simd});
-      Framebuffer fb = shadows::make_frame_buffer(fo.width, fo.height);
-      shadows::PassTimes t;
-      app::FrameStats st;
-      app::render_algorithm(p, fb, ps, sc, a, fo, t, st);
-      return fb;
-    };
     const Framebuffer ref = render(1, Simd::Scalar);
-    for (int threads : {1, 3}) {
+    for (int threads : {1, 2, 3, 8}) {
       const Framebuffer f = render(threads, Simd::Sse2);
-      const std::string what = algo + " sse2 at " + std::to_string(threads) + " threads";
+      const std::string what = algo + " at " + std::to_string(threads) + " threads, 4 lanes";
       expect_same(ref, f, what);
-      EXPECT_TRUE(ref.color(2).floats().size() == f.color(2).floats().size() &&
-                  std::memcmp(ref.color(2).floats().data(), f.color(2).floats().data(), f.color(2).floats().size() * sizeof(float)) == 0)
-          << what << ": colour target 2";
+      const auto &l = ref.color(2).floats(), &r = f.color(2).floats();
+      EXPECT_TRUE(l.size() == r.size() && std::memcmp(l.data(), r.data(), l.size() * sizeof(float)) == 0) << what << ": colour target 2";
     }
   }
 }

@@ -17,6 +17,7 @@
 #include "shaders/basic.h"
 #include "shaders/pcss.h"
 #include "shaders/shadow_map.h"
+#include "tests/support/wavy_shadow_map.h"
 
 using namespace penumbra;
 using namespace penumbra::shaders;
@@ -35,17 +36,6 @@ struct LambertPerFragment {
   glm::vec4 operator()(const LitVaryings& in, const FragCoord& f) const { return fs(in, f); }
 };
 
-Texture2D wavy_map(int n) {
-  Texture2D m(TextureFormat::Depth32F, n, n);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) {
-      const float fx = static_cast<float>(x) / static_cast<float>(n), fy = static_cast<float>(y) / static_cast<float>(n);
-      float d = 0.5f + 0.3f * std::sin(9.0f * fx) * std::cos(7.0f * fy);
-      if ((x / 7 + y / 5) % 4 == 0) d = 1.0f;   // holes: no occluder
-      m.set(x, y, glm::vec4(d));
-    }
-  return m;
-}
 
 std::vector<MeshVertex> random_triangles(std::uint32_t seed, int count) {
   std::mt19937 rng(seed);
@@ -186,7 +176,7 @@ std::size_t partly_lit(const Frame& f) {
 }  // namespace
 
 TEST(ShadowLanes, ReceiversAtFourAndOneLanesEqualThePerFragmentShaders) {
-  const Texture2D map = wavy_map(67);
+  const Texture2D map = testing_support::wavy_shadow_map(67);
   DepthRangePyramid pyramid;
   pyramid.build(map);
   const ShadowReceiverVS vs = receiver_vs();
@@ -236,7 +226,7 @@ TEST(ShadowLanes, LambertOnTrianglesLinesAndPointsEqualsThePerFragmentShader) {
 // The watched pixel's record (pipeline/record.h) is the same through the lane path: every
 // fragment that reached it, its depth, outcome, shading and colour.
 TEST(ShadowLanes, WatchedPixelRecordIsTheSameThroughTheLanes) {
-  const Texture2D map = wavy_map(67);
+  const Texture2D map = testing_support::wavy_shadow_map(67);
   const ShadowReceiverVS vs = receiver_vs();
   const ShadowedLambertFS<PcfShadow> pcf{{&map, 3, false}};
   PipelineOptions o;

@@ -14,6 +14,7 @@
 #include "scene/builtin.h"
 #include "shaders/pcss.h"
 #include "shaders/shadow_map.h"
+#include "tests/support/wavy_shadow_map.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_map.h"
 #include "shadows/shadow_volume.h"
@@ -85,17 +86,6 @@ float reference_pcss(const PcssShadow& p, const ShadowCoord& sc) {
 }
 
 // A map of smooth hills with a few steps, so searches find some, all or no blockers.
-Texture2D test_map(int n) {
-  Texture2D m(TextureFormat::Depth32F, n, n);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) {
-      const float fx = static_cast<float>(x) / static_cast<float>(n), fy = static_cast<float>(y) / static_cast<float>(n);
-      float d = 0.5f + 0.3f * std::sin(9.0f * fx) * std::cos(7.0f * fy);
-      if ((x / 7 + y / 5) % 4 == 0) d = 1.0f;   // holes: no occluder
-      m.set(x, y, glm::vec4(d));
-    }
-  return m;
-}
 
 ShadowCoord random_coord(std::mt19937& rng) {
   std::uniform_real_distribution<float> uv(-0.1f, 1.1f), ref(0.2f, 1.0f), g(-2.0f, 2.0f), ld(0.5f, 20.0f);
@@ -111,7 +101,7 @@ ShadowCoord random_coord(std::mt19937& rng) {
 }  // namespace
 
 TEST(ShadowSpeedLevers, SeparablePcssEqualsPerTapReference) {
-  const Texture2D map = test_map(97);
+  const Texture2D map = testing_support::wavy_shadow_map(97);
   DepthRangePyramid pyramid;
   pyramid.build(map);
   std::mt19937 rng(3);
@@ -145,7 +135,7 @@ TEST(ShadowSpeedLevers, SeparablePcssEqualsPerTapReference) {
 }
 
 TEST(ShadowSpeedLevers, SeparableBilinearPcfEqualsPerTapCompares) {
-  const Texture2D map = test_map(61);
+  const Texture2D map = testing_support::wavy_shadow_map(61);
   std::mt19937 rng(5);
   for (int n : {1, 2, 3, 5}) {
     PcfShadow pcf{&map, n, true};
@@ -165,17 +155,11 @@ TEST(ShadowSpeedLevers, SeparableBilinearPcfEqualsPerTapCompares) {
   }
 }
 
-// The shadow-map receivers give the pipeline their memory hint (fs_prefetches, pipeline/draw.h;
-// tests/pipeline/test_prefetch_hook.cpp checks the hint's order and that it changes no byte).
-static_assert(detail::fs_prefetches<ShadowedLambertFS<HardShadow>, ShadowReceiverVaryings>);
-static_assert(detail::fs_prefetches<ShadowedLambertFS<BilinearShadow>, ShadowReceiverVaryings>);
-static_assert(detail::fs_prefetches<ShadowedLambertFS<PcfShadow>, ShadowReceiverVaryings>);
-
 // Policies whose taps all sit at uv skip the receiver-plane gradient (receiver_plane_quad):
 // their value with dref_duv = 0 equals their value with any gradient, bit for bit; the
 // policies that offset taps still get it.
 TEST(ShadowSpeedLevers, ReceiverPlaneOnlyWhereTapsAreOffset) {
-  const Texture2D map = test_map(61);
+  const Texture2D map = testing_support::wavy_shadow_map(61);
   std::mt19937 rng(9);
   const HardShadow hard{&map};
   const BilinearShadow bilinear{&map};
@@ -251,142 +235,5 @@ TEST(ShadowSpeedLevers, BunnyFramesUnchangedByRasterLevers) {
     EXPECT_EQ(a.visibility, b.visibility);
     EXPECT_EQ(a.depth, b.depth);
     EXPECT_EQ(a.stencil, b.stencil);
-  }
-}
-
-// The quad's ShadowQuadShare (pipeline/draw.h fs_shares_quad): shadow_coord with it equals
-// shadow_coord without it, bit for bit, for whichever lanes a quad shades in whatever order
-// (the first can be any lane: the others may fail the depth test or face away), including
-// lanes behind the light (w <= 0), with NaN, and edge-on planes; and for an `in` that is a copy of
-// the lane rather than the lane object itself.
-TEST(ShadowSpeedLevers, QuadShareEqualsPerLaneShadowCoord) {
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<float> base(-1.5f, 1.5f), step(-0.02f, 0.02f), w(0.2f, 3.0f), u01(0.0f, 1.0f);
-  auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
-  int with_gradient = 0, behind = 0, filled = 0;
-  for (int it = 0; it < 20000; ++it) {
-    Quad<ShadowReceiverVaryings> q;
-    const glm::vec4 c(base(rng), base(rng), base(rng), w(rng));
-    const glm::vec4 dx(step(rng), step(rng), step(rng), 0.01f * step(rng)), dy(step(rng), step(rng), step(rng), 0.01f * step(rng));
-    for (int l = 0; l < 4; ++l) {
-      q.lane[l].light_clip = c + static_cast<float>(l & 1) * dx + static_cast<float>(l >> 1) * dy;
-      q.lane[l].light_depth = base(rng);
-    }
-    const float r = u01(rng);
-    if (r < 0.05f) q.lane[it % 4].light_clip.w = -q.lane[it % 4].light_clip.w;          // behind the light
-    else if (r < 0.07f) q.lane[it % 4].light_clip.x = std::numeric_limits<float>::quiet_NaN();
-    else if (r < 0.10f) q.lane[2].light_clip = q.lane[0].light_clip + (q.lane[1].light_clip - q.lane[0].light_clip) * 2.0f;  // det 0
-    int order[4] = {0, 1, 2, 3};
-    std::shuffle(order, order + 4, rng);
-    const int n = 1 + static_cast<int>(rng() % 4);
-    ShadowQuadShare share;
-    for (int k = 0; k < n; ++k) {
-      const int l = order[k];
-      q.index = l;
-      const ShadowReceiverVaryings copy = q.lane[l];
-      const ShadowCoord want = shadow_coord(q.lane[l], &q);
-      for (const ShadowCoord& got : {shadow_coord(q.lane[l], &q, &share), shadow_coord(copy, &q, &share)}) {
-        ASSERT_EQ(got.inside, want.inside) << "iteration " << it << " lane " << l;
-        ASSERT_EQ(bits(got.uv.x), bits(want.uv.x));
-        ASSERT_EQ(bits(got.uv.y), bits(want.uv.y));
-        ASSERT_EQ(bits(got.ref), bits(want.ref));
-        ASSERT_EQ(bits(got.dref_duv.x), bits(want.dref_duv.x)) << "iteration " << it << " lane " << l;
-        ASSERT_EQ(bits(got.dref_duv.y), bits(want.dref_duv.y));
-        ASSERT_EQ(bits(got.light_depth), bits(want.light_depth));
-      }
-      with_gradient += want.dref_duv != glm::vec2(0.0f);
-      behind += !(q.lane[l].light_clip.w > 0.0f);
-    }
-    filled += share.filled;   // not when only lane 3 ran and it is outside the light's frustum
-  }
-  EXPECT_GT(filled, 19000);
-  EXPECT_GT(with_gradient, 10000);
-  EXPECT_GT(behind, 100);
-}
-
-namespace {
-
-// A receiver shader without the per-quad share: the three-argument call, every lane on its own.
-template <class FS>
-struct WithoutQuadShare {
-  FS fs;
-  FragmentOutput operator()(const ShadowReceiverVaryings& in, const FragCoord& f, const Quad<ShadowReceiverVaryings>& q) const {
-    return fs(in, f, q);
-  }
-};
-
-template <class FS>
-std::pair<std::vector<std::uint8_t>, std::vector<float>> draw_receivers(const FS& fs, int threads, DrawStats* stats) {
-  std::mt19937 rng(23);
-  std::uniform_real_distribution<float> pos(-1.0f, 1.0f), size(0.05f, 0.5f);
-  std::vector<MeshVertex> verts;
-  for (int i = 0; i < 150; ++i) {
-    const glm::vec3 c(pos(rng) * 2.0f, pos(rng), pos(rng) * 2.0f);
-    const float r = size(rng);
-    for (int k = 0; k < 3; ++k) {
-      MeshVertex v;
-      v.position = c + r * glm::vec3(pos(rng), pos(rng), pos(rng));
-      v.normal = glm::normalize(glm::vec3(pos(rng), 1.5f, pos(rng)));
-      verts.push_back(v);
-    }
-  }
-  ShadowReceiverVS vs;
-  vs.view_projection = glm::mat4(0.5f, 0.0f, 0.0f, 0.0f, 0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.0f, 0.2f, 0.0f, 0.0f, 0.0f, 0.0f, 1.0f);
-  // A perspective light looking down -y from above: w varies over each triangle.
-  vs.light_view_projection = glm::mat4(0.4f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.5f, 1.0f, 0.0f, 0.4f, 0.0f, 0.0f, 0.0f, 0.0f, 0.2f, 3.0f);
-  vs.light_view = glm::mat4(1.0f);
-  FramebufferDesc d;
-  d.width = 101;
-  d.height = 77;
-  d.color = {ColorFormat::RGBA8, ColorFormat::R32F};
-  Framebuffer fb(d);
-  fb.clear_color(0, glm::vec4(0.0f));
-  fb.clear_color(1, glm::vec4(0.0f));
-  fb.clear_depth(1.0f);
-  Pipeline p(PipelineOptions{.threads = threads});
-  MeshView<MeshVertex> mesh;
-  mesh.vertices = verts;
-  DrawState st;
-  *stats = p.draw(fb, st, mesh, vs, fs);
-  return {fb.color(0).rgba8(), fb.color(1).floats()};
-}
-
-}  // namespace
-
-// The receivers with the share write the bytes they write without it (the lit pass's draw).
-TEST(ShadowSpeedLevers, ReceiversWithQuadShareEqualThemWithout) {
-  static_assert(detail::fs_shares_quad<ShadowedLambertFS<PcfShadow>, ShadowReceiverVaryings>);
-  static_assert(detail::fs_shares_quad<PcssFS, ShadowReceiverVaryings>);
-  static_assert(!detail::fs_shares_quad<WithoutQuadShare<PcssFS>, ShadowReceiverVaryings>);
-  const Texture2D map = test_map(67);
-  DepthRangePyramid pyramid;
-  pyramid.build(map);
-  PcssShadow pc;
-  pc.map = &map;
-  pc.pyramid = &pyramid;
-  pc.near = 0.5f;
-  pc.far = 30.0f;
-  pc.extent = 0.6f;
-  pc.light_size = 1.5f;
-  const ShadowedLambertFS<PcfShadow> pcf{{&map, 3, false}};
-  const ShadowedLambertFS<PcfShadow> pcfb{{&map, 4, true}};
-  const ShadowedLambertFS<HardShadow> hard{{&map}};
-  const PcssFS pcss{pc};
-  for (int threads : {1, 2}) {
-    DrawStats a, b;
-    auto check = [&](const auto& fs, const char* what) {
-      const auto with = draw_receivers(fs, threads, &a);
-      const auto without = draw_receivers(WithoutQuadShare<std::decay_t<decltype(fs)>>{fs}, threads, &b);
-      EXPECT_GT(a.fragments_shaded, 1500u) << what;
-      EXPECT_EQ(with.first, without.first) << what << " threads " << threads;
-      EXPECT_EQ(with.second, without.second) << what << " threads " << threads;
-      std::size_t partly = 0;
-      for (float v : with.second) partly += v > 0.0f && v < 1.0f;
-      return partly;
-    };
-    EXPECT_GT(check(pcf, "pcf 3"), 40u);   // filtered edges: the gradient is in play
-    check(pcfb, "pcf 4 bilinear");
-    check(hard, "hard");
-    EXPECT_GT(check(pcss, "pcss"), 100u);
   }
 }
