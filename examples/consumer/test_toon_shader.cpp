@@ -3,6 +3,8 @@
 // [readme:shader-test]
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "testing/draws.h"
@@ -47,3 +49,30 @@ TEST(ToonShader, BoxFacesGetOneBandEach) {
   EXPECT_TRUE(testkit::matches_golden("toon/box", frame.color()));
 }
 // [/readme:shader-test]
+
+// The lane form draws the per-fragment form's bytes, at 4 lanes and at 1.
+TEST(ToonShader, TheLaneFormDrawsTheSameBytes) {
+  auto draw = [](const auto& fs, Simd simd) {
+    PipelineOptions o = testkit::Frame::default_options();
+    o.simd = simd;
+    auto frame = std::make_unique<testkit::Frame>(96, 96, o);
+    frame->clear_color({0, 0, 0, 1});
+    frame->clear_depth();
+    DrawState state;
+    state.depth.test = true;
+    state.raster.cull = CullMode::Back;
+    const glm::mat4 mvp = glm::perspective(glm::radians(40.0f), 1.0f, 0.1f, 20.0f) *
+                          glm::lookAt(glm::vec3(2.5f, 3.0f, 4.0f), glm::vec3(0.0f), glm::vec3(0, 1, 0));
+    testkit::draw_mesh(*frame, state, testkit::box_mesh({0, 0, 0}, {0.5f, 0.5f, 0.5f}), mvp, fs);
+    return frame;
+  };
+  consumer::ToonLanesFS lanes;
+  lanes.light_dir = glm::normalize(glm::vec3(1, 2, 3));
+  consumer::ToonFS scalar = lanes;
+  const auto ref = draw(scalar, Simd::Sse2);
+  for (Simd simd : {Simd::Sse2, Simd::Scalar}) {
+    const auto f = draw(lanes, simd);
+    EXPECT_EQ(f->color().rgba8(), ref->color().rgba8());
+  }
+  EXPECT_TRUE(testkit::matches_golden("toon/box", draw(lanes, Simd::Sse2)->color()));
+}

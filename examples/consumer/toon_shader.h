@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <span>
 
@@ -31,6 +32,26 @@ struct ToonFS {
   }
 };
 // [/readme:toon-fs]
+
+// [readme:toon-lanes]
+// The same shader written once over lanes (pipeline/fragment_lanes.h): the pipeline calls it
+// once per 2x2 quad (N = 4) or once per fragment (N = 1), and each lane does the operations
+// of ToonFS above in the same order (glm::normalize is v * (1 / sqrt(dot(v, v)))), so the
+// bytes are the same.
+struct ToonLanesFS : ToonFS {
+  template <int N>
+  std::array<penumbra::lanes::Vec4<N>, 1> shade(const penumbra::FragmentLanes<penumbra::testkit::TestVaryings, N>& f) const {
+    namespace L = penumbra::lanes;
+    using F = L::Float<N>;
+    const L::Vec3<N> v = f.in(&penumbra::testkit::TestVaryings::normal);
+    const L::Vec3<N> n = v * (F(1.0f) / L::sqrt(L::dot(v, v)));
+    const F ndl = L::max(F(0.0f), L::dot(n, L::Vec3<N>(light_dir)));
+    const float b = static_cast<float>(bands);
+    const F tone = L::min(L::floor(ndl * F(b)), F(b - 1.0f)) / F(b);
+    return {L::Vec4<N>(L::Vec3<N>(color) * tone, F(1.0f))};
+  }
+};
+// [/readme:toon-lanes]
 
 struct OutlineVertex { glm::vec3 position; };
 struct OutlineVaryings { glm::vec4 position; };
