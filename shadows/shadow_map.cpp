@@ -26,6 +26,10 @@ void draw_receivers(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const 
   DrawState st;
   st.depth.test = true;
   st.raster.cull = CullMode::Back;
+  // The receivers' outputs 2 and 3 are zeros that no shadow-map frame reads (the display is
+  // output 0, the visibility output 1; only the volume techniques use target 2, and they clear
+  // it first): not writing them saves a store per fragment and changes no output of the frame.
+  st.color_mask[2] = st.color_mask[3] = ColorMask::none();
   for (const auto& obj : s.objects) {
     shaders::ShadowReceiverVS vs{obj.model, cam.view_projection, obj.normal_matrix, lv.view_projection, lv.view,
                                  lv.perspective};
