@@ -19,6 +19,9 @@ option(PENUMBRA_BUILD_TESTS "Build the GoogleTest suite" ${PENUMBRA_TOP_LEVEL})
 option(PENUMBRA_BUILD_BENCH "Build the Google Benchmark programs" ${PENUMBRA_TOP_LEVEL})
 option(PENUMBRA_INSTALL "Generate the install rules (headers, libraries, CMake package)" ${PENUMBRA_TOP_LEVEL})
 option(PENUMBRA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets (tests/fuzz/, Clang only): every library is instrumented for coverage and
+# built with ASan + UBSan (cmake/PenumbraFlags.cmake); meant for a build folder of its own.
+option(PENUMBRA_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang)" OFF)
 # Release unless said otherwise; a parent project's choice is its own.
 if(PENUMBRA_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -54,6 +57,10 @@ add_subdirectory(app)
 if(PENUMBRA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(PENUMBRA_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(PENUMBRA_BUILD_BENCH)

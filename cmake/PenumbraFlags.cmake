@@ -24,6 +24,17 @@ if(PENUMBRA_SANITIZE)
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(penumbra_flags INTERFACE -fsanitize=address,undefined)
 endif()
+if(PENUMBRA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PENUMBRA_FUZZ needs Clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Libraries get coverage instrumentation without libFuzzer's main (fuzzer-no-link); the fuzz
+  # executables add -fsanitize=fuzzer at link time (tests/fuzz/CMakeLists.txt). Any UBSan
+  # report aborts, so the fuzzer records it as a crash.
+  target_compile_options(penumbra_flags INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(penumbra_flags INTERFACE -fsanitize=address,undefined)
+endif()
 target_compile_definitions(penumbra_flags INTERFACE
   GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL)
 # Link only the shared libraries a binary uses. Debian's GCC driver does this by default, its
