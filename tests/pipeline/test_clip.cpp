@@ -882,3 +882,46 @@ TEST(ClipNonFinite, EyeVertexUnderDepthClamp) {
   EXPECT_LE(s.fragments, 1u) << "the line projects to a single point";
   for (float v : fb.color(0).floats()) ASSERT_TRUE(std::isfinite(v));
 }
+
+// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md): a line from a vertex far behind the eye
+// (w = -2e30) to an ordinary one. Its near end clips to t0 = 1.0f, and the draw evaluates that
+// end as a + t0 (b - a) (lerp_varyings), whose w rounds to 0 (b.w - a.w loses b.w's 1.5), while
+// clip_line checked b.w itself: the divide by w = 0 gave NaN window coordinates, snapped to an
+// integer (undefined behaviour, reported by UBSan). Every end the draw will use must have
+// w >= kMinW, computed as the draw computes it.
+TEST(ClipNonFinite, LineEndAtTOneFromAVertexAtHugeNegativeW) {
+  struct P { glm::vec4 position; };
+  const P a{{-0x1p-3f, -0x1.7p+2f, 0x1p-4f, -0x1.93e594p+99f}};
+  const P b{{-0x1.308bf2p-110f, 0x1.b24652p-49f, -0x1p-1f, 0x1.8p+0f}};
+  const Viewport vp{11, -30, 13, 3};
+  const ClipConfig cfg = make_clip_config(vp, false);
+  float t0, t1;
+  if (!clip_line(a.position, b.position, cfg, t0, t1)) SUCCEED() << "rejected";
+  else {
+    // The ends exactly as emit_line (pipeline/draw.h) forms them.
+    const P e0 = t0 > 0.0f ? lerp_varyings(a, b, t0) : a;
+    const P e1 = t1 < 1.0f ? lerp_varyings(a, b, t1) : b;
+    EXPECT_GE(e0.position.w, kMinW) << "t0 = " << t0;
+    EXPECT_GE(e1.position.w, kMinW) << "t1 = " << t1;
+    for (const P& e : {e0, e1}) {
+      const WindowVertex w = to_window(e.position, vp);
+      EXPECT_TRUE(std::isfinite(w.x) && std::isfinite(w.y) && std::isfinite(w.z));
+    }
+  }
+  // And through the draw: the buffers stay finite (under UBSan, no report).
+  Framebuffer fb(17, 13);
+  Pipeline p({.threads = 1});
+  struct PassVS { P operator()(const P& v) const { return v; } };
+  struct NoFS { void operator()(const P&, const FragCoord&) const {} };
+  const std::vector<P> verts = {a, b};
+  MeshView<P> mesh;
+  mesh.vertices = verts;
+  mesh.topology = Topology::Lines;
+  DrawState st;
+  st.viewport = vp;
+  st.depth.test = true;
+  st.depth.func = CompareFunc::Always;
+  fb.clear_depth(1.0f);
+  p.draw(fb, st, mesh, PassVS{}, NoFS{});
+  for (float z : fb.depth_data()) ASSERT_TRUE(std::isfinite(z));
+}
