@@ -141,11 +141,17 @@ bool clip_line(const glm::vec4& a, const glm::vec4& b, const ClipConfig& c, floa
   }
   // The draw evaluates the kept ends as a + t (b - a) in float (lerp_varyings), which rounds
   // to w = 0 when t rounds to 1 toward a vertex at infinity: step t inward by ulps until both
-  // ends have w >= kMinW, so the divide stays finite (contract 3).
-  auto w_at = [&](float t) { return t == 0.0f ? a.w : t == 1.0f ? b.w : a.w + t * (b.w - a.w); };
-  for (int k = 0; k < 16 && w_at(t1) < kMinW && t1 > t0; ++k) t1 = std::nextafter(t1, t0);
-  for (int k = 0; k < 16 && w_at(t0) < kMinW && t0 < t1; ++k) t0 = std::nextafter(t0, t1);
-  return w_at(t0) >= kMinW && w_at(t1) >= kMinW;
+  // ends have w >= kMinW, so the divide stays finite (contract 3). Each end's w is computed
+  // exactly as the draw forms that end (emit_line): the near end is a itself only at t0 = 0
+  // and interpolated otherwise, even at t0 = 1, where a + 1 (b - a) need not be b (b.w - a.w
+  // rounds away b.w when |a.w| is huge: w = 0; found by tests/fuzz/fuzz_draw); the far end
+  // likewise is b only at t1 = 1.
+  auto lerp_w = [&](float t) { return a.w + t * (b.w - a.w); };
+  auto w0 = [&](float t) { return t == 0.0f ? a.w : lerp_w(t); };
+  auto w1 = [&](float t) { return t == 1.0f ? b.w : lerp_w(t); };
+  for (int k = 0; k < 16 && w1(t1) < kMinW && t1 > t0; ++k) t1 = std::nextafter(t1, t0);
+  for (int k = 0; k < 16 && w0(t0) < kMinW && t0 < t1; ++k) t0 = std::nextafter(t0, t1);
+  return w0(t0) >= kMinW && w1(t1) >= kMinW;
 }
 
 }  // namespace penumbra
