@@ -925,3 +925,19 @@ TEST(ClipNonFinite, LineEndAtTOneFromAVertexAtHugeNegativeW) {
   p.draw(fb, st, mesh, PassVS{}, NoFS{});
   for (float z : fb.depth_data()) ASSERT_TRUE(std::isfinite(z));
 }
+
+// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md): a line between vertices at x = -2.4e33 and
+// x = 1.5e21 (w ~ 1), clipped to the guard band in float t, keeps an end whose window x is
+// ~2e24 px (t's rounding times 1e33), far past the guard band; snapping it to 8 sub-pixel bits
+// overflowed int64 (undefined behaviour, reported by UBSan). setup_line refuses ends outside
+// the range it can snap (and NaN) instead.
+TEST(ClipNonFinite, LineSetupRefusesEndsPastTheSnapRange) {
+  const Rect rect{0, 0, 17, 13};
+  LineSetup l;
+  const WindowVertex inside{5.0, 6.0, 0.5f, 1.0f};
+  EXPECT_TRUE(setup_line(inside, WindowVertex{9.0, 2.0, 0.5f, 1.0f}, rect, l));
+  for (double far : {2.20904e24, -2.20904e24, 1e300, static_cast<double>(std::numeric_limits<float>::quiet_NaN())}) {
+    EXPECT_FALSE(setup_line(inside, WindowVertex{far, 6.0, 0.5f, 1.0f}, rect, l)) << far;
+    EXPECT_FALSE(setup_line(WindowVertex{3.0, far, 0.5f, 1.0f}, inside, rect, l)) << far;
+  }
+}
