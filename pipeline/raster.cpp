@@ -120,6 +120,13 @@ SetupResult setup_triangle(const WindowVertex w[3], std::int64_t facing_area2, c
 }
 
 bool setup_line(const WindowVertex& a, const WindowVertex& b, const Rect& rect, LineSetup& l) {
+  // The ends must be snappable: clip_line keeps them within the guard band (2^16 px) up to the
+  // rounding of its float t, which times a coordinate of 1e33 is still 1e24 px (found by
+  // tests/fuzz/fuzz_draw). Past 2^24 px (or NaN) the end is not where the line is, and
+  // snapping it would overflow int64: drop the line (counted as degenerate).
+  constexpr double kMaxWindow = 16777216.0;
+  for (const WindowVertex* v : {&a, &b})
+    if (!(std::abs(v->x) <= kMaxWindow && std::abs(v->y) <= kMaxWindow)) return false;
   l.X[0] = snap(a.x); l.Y[0] = snap(a.y);
   l.X[1] = snap(b.x); l.Y[1] = snap(b.y);
   l.z[0] = a.z; l.z[1] = b.z;
