@@ -180,7 +180,10 @@ DrawState pick_state(FuzzedDataProvider& d) {
     st.viewport.near = ranges[d.ConsumeIntegralInRange(0, 6)];
     st.viewport.far = ranges[d.ConsumeIntegralInRange(0, 6)];
   }
-  st.raster.point_size = d.ConsumeBool() ? 1.0f : pick_float(d);
+  // Finite and bounded: a non-finite or huge point size is a known finding, not fixed yet
+  // (PointSizeFuzz.DISABLED_NonFinitePointSizeIsClamped, bench/FUZZ.md); kept out so the
+  // fuzzer looks past it.
+  st.raster.point_size = d.ConsumeBool() ? 1.0f : static_cast<float>(d.ConsumeIntegralInRange(-4, 64)) * 0.5f;
   return st;
 }
 

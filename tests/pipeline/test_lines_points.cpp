@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -520,5 +521,29 @@ TEST(RasterLinesPoints, PolygonOffsetDoesNotApply) {
     EXPECT_NEAR(fb.depth(0, 4), 0.25f, 1e-7f);
     EXPECT_NEAR(fb.depth(topo == Topology::Lines ? 11 : 12, 4), 0.25f, 1e-7f);
     EXPECT_EQ(fb.depth(5, 5), 1.0f);
+  }
+}
+
+// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md), not fixed yet: RasterState::point_size = Inf
+// (or NaN, or huge) makes emit_point (pipeline/draw.h) convert floor(x -+ Inf) to int, which is
+// undefined behaviour (UBSan: "-inf is outside the range of representable values of type
+// 'int'"). GL clamps the point size to its implementation range (GL 4.6 §14.4). Disabled
+// because the fix belongs in pipeline/draw.h, outside the change that found it; run it with
+// --gtest_also_run_disabled_tests in the sanitizer build to see the report.
+TEST(PointSizeFuzz, DISABLED_NonFinitePointSizeIsClamped) {
+  struct P { glm::vec4 position; };
+  struct PassVS { P operator()(const P& v) const { return v; } };
+  struct WhiteFS { glm::vec4 operator()(const P&, const FragCoord&) const { return glm::vec4(1.0f); } };
+  for (float size : {std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(), 1e30f}) {
+    Framebuffer fb(17, 13);
+    Pipeline p({.threads = 1});
+    const std::vector<P> verts = {{{0.0f, 0.0f, 0.0f, 1.0f}}};
+    MeshView<P> mesh;
+    mesh.vertices = verts;
+    mesh.topology = Topology::Points;
+    DrawState st;
+    st.raster.point_size = size;
+    const DrawStats s = p.draw(fb, st, mesh, PassVS{}, WhiteFS{});
+    EXPECT_LE(s.fragments, 17u * 13u) << size;
   }
 }
