@@ -941,3 +941,18 @@ TEST(ClipNonFinite, LineSetupRefusesEndsPastTheSnapRange) {
     EXPECT_FALSE(setup_line(WindowVertex{3.0, far, 0.5f, 1.0f}, inside, rect, l)) << far;
   }
 }
+
+// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md): a fan with vertices at x ~ 1e33 (w = 1) is
+// clipped to the guard band in float, whose rounding at that magnitude leaves window x ~ 1e20
+// px; signed_area2 snapped it with int64 overflow (undefined behaviour, reported by UBSan).
+// snap saturates instead: far past the guard band (2^18 px) a coordinate is clamped there, so
+// the edge-function products stay inside int64 (pipeline/raster.h's precision argument).
+TEST(ClipNonFinite, SnapSaturatesFarPastTheGuardBand) {
+  EXPECT_EQ(snap(5.5), 5 * 256 + 128);
+  EXPECT_EQ(snap(7.56317e20), std::int64_t{1} << 26);
+  EXPECT_EQ(snap(-7.56317e20), -(std::int64_t{1} << 26));
+  EXPECT_EQ(snap(1e300), std::int64_t{1} << 26);
+  EXPECT_EQ(snap(static_cast<double>(std::numeric_limits<float>::quiet_NaN())), 0);
+  const WindowVertex w[3] = {{-7.56317e20, 3.0, 0.5f, 1.0f}, {10.0, 2.0, 0.5f, 1.0f}, {4.0, 9.0, 0.5f, 1.0f}};
+  EXPECT_NE(signed_area2(w), 0);
+}
