@@ -24,7 +24,15 @@ WindowVertex to_window(const glm::vec4& p, const Viewport& vp) {
   return w;
 }
 
-std::int64_t snap(double v) { return static_cast<std::int64_t>(std::floor(v * kSubPixelScale + 0.5)); }
+// Saturating: guard-band clipping keeps |v| < 2^16 px up to the rounding of the clip's float
+// arithmetic, which at coordinates of 1e33 leaves 1e20 px (found by tests/fuzz/fuzz_draw).
+// Such a vertex is clamped to 2^18 px (2^26 in fixed point; NaN to 0), so the conversion is
+// defined and edge-function products stay below 2^55. Legitimate input never reaches the clamp.
+std::int64_t snap(double v) {
+  constexpr double kMax = 67108864.0;   // 2^26
+  const double f = std::floor(v * kSubPixelScale + 0.5);
+  return static_cast<std::int64_t>(f > -kMax ? (f < kMax ? f : kMax) : (f == f ? -kMax : 0.0));
+}
 
 std::int64_t signed_area2(const WindowVertex w[3]) {
   const std::int64_t x0 = snap(w[0].x), y0 = snap(w[0].y);
