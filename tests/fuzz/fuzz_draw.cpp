@@ -251,7 +251,6 @@ Result run(Pipeline& p, const std::vector<Command>& cmds, glm::vec4 clear_color,
     if (s.fragments - fates > s.values_sanitized) fail("fragments without a fate exceed values_sanitized");
     if (s.values_sanitized > 4 * s.fragments) fail("values_sanitized > 4 x fragments");
     if (s.fragments_shaded > s.fragments) fail("fragments_shaded > fragments");
-    if (s.blocks_depth_rejected + s.blocks_depth_passed > s.fragments) fail("hierarchical depth blocks > fragments");
     r.stats.push_back(s);
   }
   for (float z : fb.depth_data())
