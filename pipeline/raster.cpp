@@ -24,7 +24,15 @@ WindowVertex to_window(const glm::vec4& p, const Viewport& vp) {
   return w;
 }
 
-std::int64_t snap(double v) { return static_cast<std::int64_t>(std::floor(v * kSubPixelScale + 0.5)); }
+// Saturating: guard-band clipping keeps |v| < 2^16 px up to the rounding of the clip's float
+// arithmetic, which at coordinates of 1e33 leaves 1e20 px (found by tests/fuzz/fuzz_draw).
+// Such a vertex is clamped to 2^18 px (2^26 in fixed point; NaN to 0), so the conversion is
+// defined and edge-function products stay below 2^55. Legitimate input never reaches the clamp.
+std::int64_t snap(double v) {
+  constexpr double kMax = 67108864.0;   // 2^26
+  const double f = std::floor(v * kSubPixelScale + 0.5);
+  return static_cast<std::int64_t>(f > -kMax ? (f < kMax ? f : kMax) : (f == f ? -kMax : 0.0));
+}
 
 std::int64_t signed_area2(const WindowVertex w[3]) {
   const std::int64_t x0 = snap(w[0].x), y0 = snap(w[0].y);
@@ -120,6 +128,13 @@ SetupResult setup_triangle(const WindowVertex w[3], std::int64_t facing_area2, c
 }
 
 bool setup_line(const WindowVertex& a, const WindowVertex& b, const Rect& rect, LineSetup& l) {
+  // The ends must be snappable: clip_line keeps them within the guard band (2^16 px) up to the
+  // rounding of its float t, which times a coordinate of 1e33 is still 1e24 px (found by
+  // tests/fuzz/fuzz_draw). Past 2^24 px (or NaN) the end is not where the line is, and
+  // snapping it would overflow int64: drop the line (counted as degenerate).
+  constexpr double kMaxWindow = 16777216.0;
+  for (const WindowVertex* v : {&a, &b})
+    if (!(std::abs(v->x) <= kMaxWindow && std::abs(v->y) <= kMaxWindow)) return false;
   l.X[0] = snap(a.x); l.Y[0] = snap(a.y);
   l.X[1] = snap(b.x); l.Y[1] = snap(b.y);
   l.z[0] = a.z; l.z[1] = b.z;
