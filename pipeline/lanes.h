@@ -76,8 +76,20 @@ struct Float {
   // Uninitialized, like a float (zeroing every Float of a quad's inputs and outputs was a
   // memset per quad).
   Float() = default;
-  Float(float s) {   // NOLINT: broadcast, as GLSL's float -> vec (element by element: 0 + s would turn -0 into +0)
+  // Broadcast, as GLSL's float -> vec: a move of s's bits into every lane (0 + s would turn
+  // -0 into +0). Spelled as a splat: GCC 12 compiled the element loop into one insert per lane
+  // through memory, 22 % of the PCF lit pass's instructions (callgrind, bench/RESULTS.md).
+  Float(float s) {   // NOLINT
+#if defined(__SSE2__)
+    if constexpr (N % 4 == 0) {
+      const __m128 q = _mm_set1_ps(s);
+      for (int i = 0; i < N; i += 4) std::memcpy(reinterpret_cast<float*>(&v) + i, &q, sizeof q);
+    } else {
+      for (int i = 0; i < N; ++i) v[i] = s;
+    }
+#else
     for (int i = 0; i < N; ++i) v[i] = s;
+#endif
   }
   explicit Float(raw r) : v(r) {}
   // N consecutive floats.
