@@ -6,8 +6,9 @@
 //   struct FS { R operator()(const In&, const FragCoord&) const; };     // or (In, FragCoord, Quad<In>)
 // where R is void (no colour), glm::vec4, FragmentOutput, or std::optional of either
 // (nullopt = discard); or a lane shader (pipeline/fragment_lanes.h), called once per 2x2 quad:
-//   struct FS { template <int N> std::array<lanes::Vec4<N>, T> shade(const FragmentLanes<In, N>&) const; }; A fragment shader that writes gl_FragDepth returns FragmentOutput and
-// declares `static constexpr bool writes_depth = true;`.
+//   struct FS { template <int N> std::array<lanes::Vec4<N>, T> shade(const FragmentLanes<In, N>&) const; };
+// A fragment shader that writes gl_FragDepth returns FragmentOutput and declares
+// `static constexpr bool writes_depth = true;` (lane shaders neither discard nor write depth).
 //
 // Determinism (design contract 1): the front end runs in parallel chunks of consecutive
 // primitives, and each chunk bins its own output into per-tile lists; a tile walks chunk 0's
@@ -135,7 +136,8 @@ struct DrawStats {
 // Skips are switchable (design contract 4); each has a test that the image is identical.
 // How a lane fragment shader (pipeline/fragment_lanes.h) is run: Scalar calls shade<1> once
 // per fragment (the reference); Sse2 calls shade<4> once per 2x2 quad, four lanes in one SSE2
-// register. The same bytes either way (tests/pipeline/test_fragment_lanes.cpp). Per-fragment
+// register. The same bytes either way (tests/shadows/test_shadow_lanes.cpp,
+// tests/app/test_frame_threads.cpp). Per-fragment
 // shaders are called once per fragment whatever this says.
 enum class Simd : std::uint8_t { Scalar, Sse2 };
 
