@@ -488,7 +488,7 @@ void emit_point(const DrawContext& ctx, const V& a, std::uint32_t prim_id, Front
   RasterPoint<V> p;
   p.w = to_window(a.position, ctx.vp);
   p.v = a;
-  const double h = 0.5 * std::max(1.0f, ctx.st->raster.point_size) + 1.0;
+  const double h = 0.5 * static_cast<double>(clamp_point_size(ctx.st->raster.point_size)) + 1.0;
   p.x0 = std::max(ctx.rect.x, static_cast<int>(std::floor(p.w.x - h)));
   p.y0 = std::max(ctx.rect.y, static_cast<int>(std::floor(p.w.y - h)));
   p.x1 = std::min(ctx.rect.x + ctx.rect.width - 1, static_cast<int>(std::floor(p.w.x + h)));

@@ -148,11 +148,18 @@ void rasterize_line(const LineSetup& l, const Rect& rect, F&& f) {
   }
 }
 
+// The widest point drawn (GL_POINT_SIZE_RANGE's upper end; GL 4.6 §14.4 clamps to the range).
+inline constexpr float kMaxPointSize = 2048.0f;
+
+// A point size as rasterized: clamped to [1, kMaxPointSize]; NaN is 1. Without the upper end an
+// infinite or 1e30 size made the point's pixel bounds overflow int (a fuzz finding, bench/FUZZ.md).
+constexpr float clamp_point_size(float size) { return size > 1.0f ? (size < kMaxPointSize ? size : kMaxPointSize) : 1.0f; }
+
 // Points: a square of side `size` pixels centred on the vertex; a pixel is covered when its
 // centre lies in [x - size/2, x + size/2) x [y - size/2, y + size/2) (GL 4.6 §14.4).
 template <class F>
 void rasterize_point(const WindowVertex& v, float size, const Rect& rect, F&& f) {
-  const double h = 0.5 * static_cast<double>(size > 1.0f ? size : 1.0f);
+  const double h = 0.5 * static_cast<double>(clamp_point_size(size));
   const std::int64_t lo_x = snap(v.x - h), hi_x = snap(v.x + h), lo_y = snap(v.y - h), hi_y = snap(v.y + h);
   const std::int64_t px0 = (lo_x - kHalfPixel + kSubPixelScale - 1) >> kSubPixelBits;  // first centre >= lo
   const std::int64_t py0 = (lo_y - kHalfPixel + kSubPixelScale - 1) >> kSubPixelBits;

@@ -277,7 +277,8 @@ json parse_json(std::string_view text, const std::string& file, int max_depth) {
         throw SceneError(file, "JSON", "nesting deeper than " + std::to_string(max_depth) + " levels");
       return true;
     });
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error for bad syntax, out_of_range for a number past double ("1e430", fuzz finding).
     std::string what = e.what();
     const auto p = what.find("] ");
     if (p != std::string::npos) what = what.substr(p + 2);

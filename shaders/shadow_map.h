@@ -73,12 +73,15 @@ inline bool project_to_shadow_map(const glm::vec4& lc, glm::vec3& uvz) {
   return std::isfinite(uvz.x) && std::isfinite(uvz.y) && std::isfinite(uvz.z);
 }
 
+// Whether a policy's taps need the receiver plane (its needs_receiver_plane(), true without one).
+template <class Policy>
+constexpr bool policy_wants_plane(const Policy& policy) {
+  if constexpr (requires { { policy.needs_receiver_plane() } -> std::convertible_to<bool>; }) return policy.needs_receiver_plane();
+  else return true;
+}
 template <class Policy, class V>
 const Quad<V>* receiver_plane_quad(const Policy& policy, const Quad<V>& quad) {
-  if constexpr (requires { { policy.needs_receiver_plane() } -> std::convertible_to<bool>; })
-    return policy.needs_receiver_plane() ? &quad : nullptr;
-  else
-    return &quad;
+  return policy_wants_plane(policy) ? &quad : nullptr;
 }
 
 // d(ref)/d(uv) of the plane through the quad's lanes 0, 1, 2 in shadow-map space (uvz each).
@@ -347,12 +350,6 @@ inline lanes::Float<N> visibility_lanes(const Policy& policy, const ShadowCoordL
       if (go[i]) r.set(i, policy(sc.lane(i)));
     return r;
   }
-}
-
-template <class Policy>
-constexpr bool policy_wants_plane(const Policy& policy) {
-  if constexpr (requires { { policy.needs_receiver_plane() } -> std::convertible_to<bool>; }) return policy.needs_receiver_plane();
-  else return true;
 }
 
 // One compare per fragment (report listing 2.1): nearest texel, ref <= depth means lit.

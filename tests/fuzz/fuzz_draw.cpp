@@ -180,10 +180,15 @@ DrawState pick_state(FuzzedDataProvider& d) {
     st.viewport.near = ranges[d.ConsumeIntegralInRange(0, 6)];
     st.viewport.far = ranges[d.ConsumeIntegralInRange(0, 6)];
   }
-  // Finite and bounded: a non-finite or huge point size is a known finding, not fixed yet
-  // (PointSizeFuzz.DISABLED_NonFinitePointSizeIsClamped, bench/FUZZ.md); kept out so the
-  // fuzzer looks past it.
-  st.raster.point_size = d.ConsumeBool() ? 1.0f : static_cast<float>(d.ConsumeIntegralInRange(-4, 64)) * 0.5f;
+  // Sizes around 1, wide ones, and the hostile ones the rasterizer clamps (pipeline/raster.h,
+  // clamp_point_size): Inf, NaN, huge, negative.
+  static const float hostile[] = {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                                  std::numeric_limits<float>::quiet_NaN(), 1e30f, 4096.0f, -1e30f};
+  switch (d.ConsumeIntegralInRange(0, 2)) {
+    case 0: st.raster.point_size = 1.0f; break;
+    case 1: st.raster.point_size = static_cast<float>(d.ConsumeIntegralInRange(-4, 64)) * 0.5f; break;
+    default: st.raster.point_size = hostile[d.ConsumeIntegralInRange(0, 5)]; break;
+  }
   return st;
 }
 

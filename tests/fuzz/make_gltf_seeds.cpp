@@ -162,6 +162,8 @@ int main(int argc, char** argv) {
     deep += "}";
     seed("refused-json-deep.gltf", 0, bytes(deep));
     seed("refused-not-json.gltf", 0, bytes("{\"asset\": {\"version\": \"2.0\"}, oops"));
+    // A number past double's range: nlohmann throws out_of_range there (bench/FUZZ.md, finding 5).
+    seed("refused-number-overflow.gltf", 0, bytes("{\"asset\": {\"version\": \"2.0\"}, \"extras\": [1e430]}"));
   }
   {
     std::vector<std::uint8_t> b = quad_file().glb_bytes();

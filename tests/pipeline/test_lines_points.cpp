@@ -524,13 +524,12 @@ TEST(RasterLinesPoints, PolygonOffsetDoesNotApply) {
   }
 }
 
-// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md), not fixed yet: RasterState::point_size = Inf
-// (or NaN, or huge) makes emit_point (pipeline/draw.h) convert floor(x -+ Inf) to int, which is
-// undefined behaviour (UBSan: "-inf is outside the range of representable values of type
-// 'int'"). GL clamps the point size to its implementation range (GL 4.6 §14.4). Disabled
-// because the fix belongs in pipeline/draw.h, outside the change that found it; run it with
-// --gtest_also_run_disabled_tests in the sanitizer build to see the report.
-TEST(PointSizeFuzz, DISABLED_NonFinitePointSizeIsClamped) {
+// Found by tests/fuzz/fuzz_draw (bench/FUZZ.md): RasterState::point_size = Inf (or huge) made
+// emit_point (pipeline/draw.h) convert floor(x -+ Inf) to int, undefined behaviour (UBSan: "-inf
+// is outside the range of representable values of type 'int'"). GL clamps the point size to its
+// implementation range (GL 4.6 §14.4): here [1, kMaxPointSize], NaN as 1. A point at the centre of
+// a 17x13 framebuffer covers every pixel at the clamped size and one pixel at size 1.
+TEST(PointSizeFuzz, NonFinitePointSizeIsClamped) {
   struct P { glm::vec4 position; };
   struct PassVS { P operator()(const P& v) const { return v; } };
   struct WhiteFS { glm::vec4 operator()(const P&, const FragCoord&) const { return glm::vec4(1.0f); } };
@@ -544,6 +543,11 @@ TEST(PointSizeFuzz, DISABLED_NonFinitePointSizeIsClamped) {
     DrawState st;
     st.raster.point_size = size;
     const DrawStats s = p.draw(fb, st, mesh, PassVS{}, WhiteFS{});
-    EXPECT_LE(s.fragments, 17u * 13u) << size;
+    EXPECT_EQ(s.fragments, std::isnan(size) ? 1u : 17u * 13u) << size;
   }
+  EXPECT_EQ(clamp_point_size(std::numeric_limits<float>::infinity()), kMaxPointSize);
+  EXPECT_EQ(clamp_point_size(-std::numeric_limits<float>::infinity()), 1.0f);
+  EXPECT_EQ(clamp_point_size(std::numeric_limits<float>::quiet_NaN()), 1.0f);
+  EXPECT_EQ(clamp_point_size(0.0f), 1.0f);
+  EXPECT_EQ(clamp_point_size(7.5f), 7.5f);
 }

@@ -501,6 +501,17 @@ TEST(GltfRefusal, JsonNestedTooDeep) {
   expect_refused(dir / "bomb.gltf", "JSON", "nesting deeper");
 }
 
+TEST(GltfRefusal, JsonNumberPastDoubleRange) {
+  // nlohmann's parser throws out_of_range, not parse_error, for a number no double holds: a fuzz
+  // finding (bench/FUZZ.md) that escaped the loader as a bare exception. Anywhere in the file.
+  ScratchDir dir;
+  for (const char* where : {"\"extras\":1e430", "\"extras\":[-1e430]", "\"scene\":1e999"}) {
+    const std::string text = std::string("{\"asset\":{\"version\":\"2.0\"},") + where + "}";
+    write_text(dir / "big.gltf", text);
+    expect_refused(dir / "big.gltf", "JSON", "number overflow parsing");
+  }
+}
+
 // ---- The GLB container
 
 TEST(GltfRefusal, GlbContainerFaults) {
