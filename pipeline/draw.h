@@ -950,6 +950,46 @@ PENUMBRA_HOT_INLINE __m128 lane_mask4(unsigned bits) {
   const __m128i sel = _mm_setr_epi32(1, 2, 4, 8);
   return _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(bits)), sel), sel));
 }
+
+// Stencil values of 8 pixels as the low 8 bytes of a register (the high 8 are don't-care).
+// The byte lanes whose bit is set in bits (bit 0 = byte 0), as 0xFF.
+PENUMBRA_HOT_INLINE __m128i byte_mask8(unsigned bits) {
+  const __m128i sel = _mm_setr_epi8(1, 2, 4, 8, 16, 32, 64, static_cast<char>(128), 0, 0, 0, 0, 0, 0, 0, 0);
+  return _mm_cmpeq_epi8(_mm_and_si128(_mm_set1_epi8(static_cast<char>(bits)), sel), sel);
+}
+
+// compare<unsigned>(f, a, b) on 8 byte lanes as a bit mask (a and b below 256, as the stencil
+// test's masked reference and value): a <= b is min(a, b) == a, a >= b is max(a, b) == a.
+PENUMBRA_HOT_INLINE unsigned compare8_u8(CompareFunc f, __m128i a, __m128i b) {
+  const auto bits = [](__m128i m) { return static_cast<unsigned>(_mm_movemask_epi8(m)) & 0xFFu; };
+  switch (f) {
+    case CompareFunc::Never: return 0u;
+    case CompareFunc::Less: return ~bits(_mm_cmpeq_epi8(_mm_max_epu8(a, b), a)) & 0xFFu;
+    case CompareFunc::Equal: return bits(_mm_cmpeq_epi8(a, b));
+    case CompareFunc::LEqual: return bits(_mm_cmpeq_epi8(_mm_min_epu8(a, b), a));
+    case CompareFunc::Greater: return ~bits(_mm_cmpeq_epi8(_mm_min_epu8(a, b), a)) & 0xFFu;
+    case CompareFunc::NotEqual: return ~bits(_mm_cmpeq_epi8(a, b)) & 0xFFu;
+    case CompareFunc::GEqual: return bits(_mm_cmpeq_epi8(_mm_max_epu8(a, b), a));
+    case CompareFunc::Always: return 0xFFu;
+  }
+  return 0u;
+}
+
+// apply_stencil_op on 8 byte lanes: Incr / Decr saturate (adds / subs), the wrap forms wrap.
+PENUMBRA_HOT_INLINE __m128i stencil_op8(StencilOp op, __m128i s, __m128i ref) {
+  const __m128i one = _mm_set1_epi8(1);
+  switch (op) {
+    case StencilOp::Keep: return s;
+    case StencilOp::Zero: return _mm_setzero_si128();
+    case StencilOp::Replace: return ref;
+    case StencilOp::Incr: return _mm_adds_epu8(s, one);
+    case StencilOp::Decr: return _mm_subs_epu8(s, one);
+    case StencilOp::Invert: return _mm_xor_si128(s, _mm_set1_epi8(-1));
+    case StencilOp::IncrWrap: return _mm_add_epi8(s, one);
+    case StencilOp::DecrWrap: return _mm_sub_epi8(s, one);
+  }
+  return s;
+}
 #endif
 
 // The per-fragment tail of PipelineOptions::fast_no_shader: FragmentStage::fragment_impl with
@@ -959,14 +999,15 @@ struct NoShaderTarget {
   const DrawState& st;
   bool stencil_on, depth_on, depth_write;
   float* depth;
+  std::uint8_t* stencil;
   CompareFunc func;
   std::size_t width;
   std::uint64_t quads = 0, frags = 0, passed = 0, sfail = 0, dfail = 0, sanitized = 0;
 
   NoShaderTarget(Framebuffer& f, const DrawState& s)
       : fb(f), st(s), stencil_on(s.stencil.test && f.has_stencil()), depth_on(s.depth.test && f.has_depth()),
-        depth_write(s.depth.write), depth(depth_on ? f.depth_data().data() : nullptr), func(s.depth.func),
-        width(static_cast<std::size_t>(f.width())) {
+        depth_write(s.depth.write), depth(depth_on ? f.depth_data().data() : nullptr),
+        stencil(stencil_on ? f.stencil_data().data() : nullptr), func(s.depth.func), width(static_cast<std::size_t>(f.width())) {
     // finalize_depth's clamp range.
     if (s.raster.depth_clamp) {
       lo = std::max(0.0f, std::min(s.viewport.near, s.viewport.far));
@@ -1000,6 +1041,59 @@ struct NoShaderTarget {
       _mm_storeu_ps(d, _mm_or_ps(_mm_and_ps(w0, z0), _mm_andnot_ps(w0, d0)));
       _mm_storeu_ps(d + 4, _mm_or_ps(_mm_and_ps(w1, z1), _mm_andnot_ps(w1, d1)));
     }
+  }
+
+  // fragment() with the stencil test on, on 8 consecutive pixels as row8 takes them, for a
+  // triangle whose facing selects `f`: the stencil test on the masked values, then the depth
+  // test on the lanes that passed it, then each lane's one stencil op (sfail, dpfail or
+  // dppass) through the write mask, as depth_stencil_test does lane by lane.
+  PENUMBRA_HOT_INLINE void row8_stencil(int x0, int y, unsigned m, const float z[8], const StencilFaceState& f) {
+    const std::size_t at = static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x0);
+    __m128 z0 = _mm_loadu_ps(z), z1 = _mm_loadu_ps(z + 4);
+    const unsigned nan = static_cast<unsigned>(_mm_movemask_ps(_mm_cmpunord_ps(z0, z0)) | _mm_movemask_ps(_mm_cmpunord_ps(z1, z1)) << 4) & m;
+    const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi);
+    z0 = clamp4(z0, vlo, vhi);
+    z1 = clamp4(z1, vlo, vhi);
+    const unsigned live = m & ~nan;
+    std::uint8_t* sp = stencil + at;
+    const __m128i sv = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(sp));
+    const __m128i rm = _mm_set1_epi8(static_cast<char>(f.read_mask));
+    const unsigned spass = compare8_u8(f.func, _mm_set1_epi8(static_cast<char>(f.ref & f.read_mask)), _mm_and_si128(sv, rm)) & live;
+    const unsigned sfail_m = live & ~spass;
+    unsigned pass = spass;
+    if (depth_on) {
+      float* d = depth + at;
+      const __m128 d0 = _mm_loadu_ps(d), d1 = _mm_loadu_ps(d + 4);
+      pass = compare8(func, z0, z1, d0, d1) & spass;
+      if (depth_write && pass) {
+        const __m128 w0 = lane_mask4(pass & 15u), w1 = lane_mask4(pass >> 4);
+        _mm_storeu_ps(d, _mm_or_ps(_mm_and_ps(w0, z0), _mm_andnot_ps(w0, d0)));
+        _mm_storeu_ps(d + 4, _mm_or_ps(_mm_and_ps(w1, z1), _mm_andnot_ps(w1, d1)));
+      }
+    }
+    const unsigned dfail_m = spass & ~pass;
+    frags += popcount8(m);
+    passed += popcount8(pass);
+    sfail += popcount8(sfail_m);
+    dfail += popcount8(dfail_m);
+    if (nan) [[unlikely]] sanitized += popcount8(nan);
+    // Each live lane meets exactly one op, applied to its value before the draw touched it.
+    const __m128i ref = _mm_set1_epi8(static_cast<char>(f.ref));
+    __m128i nv = sv;
+    bool touched = false;
+    const auto apply = [&](StencilOp op, unsigned lanes_of_op) {
+      if (op == StencilOp::Keep || !lanes_of_op) return;
+      const __m128i sel = byte_mask8(lanes_of_op);
+      nv = _mm_or_si128(_mm_and_si128(sel, stencil_op8(op, sv, ref)), _mm_andnot_si128(sel, nv));
+      touched = true;
+    };
+    apply(f.sfail, sfail_m);
+    apply(f.dpfail, dfail_m);
+    apply(f.dppass, pass);
+    if (!touched) return;
+    const __m128i wm = _mm_set1_epi8(static_cast<char>(f.write_mask));
+    nv = _mm_or_si128(_mm_and_si128(wm, nv), _mm_andnot_si128(wm, sv));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(sp), nv);
   }
 #endif
 
@@ -1057,7 +1151,10 @@ void raster_rect_no_shader(const TriangleSetup& s, int bx0, int by0, int bx1, in
     // Only for a block-aligned start: row8 loads and stores all 8 pixels, and from a start
     // inside a block they would reach into the next block, possibly the next tile, which
     // another thread owns (a lost-update race HierarchicalDepth's random soups caught).
-    const bool rows8 = !tgt.stencil_on && tgt.depth_on && (b.qx0 & 7) == 0 && b.qx0 + 8 <= stage.fb->width();
+    const bool whole8 = (b.qx0 & 7) == 0 && b.qx0 + 8 <= stage.fb->width();
+    const bool rows8 = !tgt.stencil_on && tgt.depth_on && whole8;
+    const bool rows8_stencil = tgt.stencil_on && whole8;
+    const StencilFaceState& face = s.front_facing ? stage.st->stencil.front : stage.st->stencil.back;
 #endif
     // Row starts: double(E0) + j double(256 b), exact for the same reason.
     double dr[3], db[3];
@@ -1073,6 +1170,7 @@ void raster_rect_no_shader(const TriangleSetup& s, int bx0, int by0, int bx1, in
       const int y = b.qy0 + j;
 #if defined(__SSE2__)
       if (rows8) { tgt.row8(b.qx0, y, m, z); continue; }
+      if (rows8_stencil) { tgt.row8_stencil(b.qx0, y, m, z, face); continue; }
 #endif
       while (m) {
         const int i = std::countr_zero(m);

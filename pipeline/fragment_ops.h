@@ -125,6 +125,11 @@ inline glm::vec4 blend(const BlendState& b, glm::vec4 s, glm::vec4 d, glm::vec4 
     s = glm::clamp(s, glm::vec4(0.0f), glm::vec4(1.0f));
     k = glm::clamp(k, glm::vec4(0.0f), glm::vec4(1.0f));
   }
+  // Additive blending (One, One, Add on all four channels: light accumulation passes) as s + d,
+  // the same bits as the general form's s * 1 + d * 1 (x * 1 is exact, NaN stays NaN).
+  if (b.equation_rgb == BlendEquation::Add && b.equation_alpha == BlendEquation::Add && b.src_rgb == BlendFactor::One &&
+      b.dst_rgb == BlendFactor::One && b.src_alpha == BlendFactor::One && b.dst_alpha == BlendFactor::One)
+    return s + d;
   glm::vec4 o;
   for (int c = 0; c < 4; ++c) {
     const bool alpha = c == 3;

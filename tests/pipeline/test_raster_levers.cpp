@@ -330,3 +330,90 @@ TEST(RasterLevers, RowDepthTestEqualsPerFragmentTestForEveryCompareFunc) {
         expect_same_counts(r.stats, ref.stats);
       }
 }
+
+namespace {
+
+// One two-sided stencil draw (no shader work) over a depth ramp and a stencil pattern, with
+// the given face states, depth state and clamp; the scissor cuts blocks at odd pixels and the
+// target's width (203) leaves a tail at the right edge, so the 8-lane stencil rows, the
+// per-lane tail and the int64 path all meet the same draw.
+Result render_stencil_state(const PipelineOptions& opt, const std::vector<Vtx>& tris, const StencilFaceState& front,
+                            const StencilFaceState& back, bool depth_test, CompareFunc depth_func, bool depth_write,
+                            bool clamp) {
+  Result r{Framebuffer(203, 157), {}};
+  PipelineOptions o = opt;
+  o.skip_null_draws = false;
+  for (int y = 0; y < 157; ++y)
+    for (int x = 0; x < 203; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * 203 + x;
+      r.fb.depth_data()[i] = static_cast<float>((x * 7 + y * 3) % 101) / 100.0f;
+      r.fb.stencil_data()[i] = static_cast<std::uint8_t>((x * 37 + y * 11) % 256);   // 0 and 255 included
+    }
+  Pipeline p(o);
+  MeshView<Vtx> mesh;
+  mesh.vertices = tris;
+  DrawState st;
+  st.depth.test = depth_test;
+  st.depth.func = depth_func;
+  st.depth.write = depth_write;
+  st.color_mask[0] = ColorMask{0};
+  st.stencil.test = true;
+  st.stencil.front = front;
+  st.stencil.back = back;
+  st.raster.depth_clamp = clamp;
+  if (clamp) { st.viewport.near = 0.2f; st.viewport.far = 0.7f; }
+  st.raster.scissor_test = true;
+  st.raster.scissor = Rect{5, 3, 190, 151};
+  r.stats = p.draw(r.fb, st, mesh, PassVS{}, NoShaderFS{});
+  return r;
+}
+
+}  // namespace
+
+// The 8-lane stencil rows of the no-shader path (NoShaderTarget::row8_stencil) against the
+// per-fragment depth_stencil_test: every stencil compare function, every op in each of the
+// three slots, partial read and write masks, the two faces different, depth on and off.
+TEST(RasterLevers, RowStencilTestEqualsPerFragmentTestForEveryFuncAndOp) {
+  const std::vector<Vtx> tris = random_triangles(300, 47);
+  const CompareFunc funcs[] = {CompareFunc::Never, CompareFunc::Less, CompareFunc::Equal, CompareFunc::LEqual,
+                               CompareFunc::Greater, CompareFunc::NotEqual, CompareFunc::GEqual, CompareFunc::Always};
+  const StencilOp ops[] = {StencilOp::Keep, StencilOp::Zero, StencilOp::Replace, StencilOp::Incr,
+                           StencilOp::Decr, StencilOp::Invert, StencilOp::IncrWrap, StencilOp::DecrWrap};
+  std::uint64_t sfail = 0, dfail = 0, pass = 0;
+  for (int fi = 0; fi < 8; ++fi)
+    for (int oi = 0; oi < 8; ++oi) {
+      StencilFaceState front, back;
+      front.func = funcs[fi];
+      back.func = funcs[(fi + 3) % 8];
+      front.ref = static_cast<std::uint8_t>(37 * fi + 100);
+      back.ref = static_cast<std::uint8_t>(255 - 19 * oi);
+      front.read_mask = oi % 2 ? 0xFFu : 0xF0u;
+      back.read_mask = oi % 3 ? 0x3Cu : 0xFFu;
+      front.write_mask = oi % 4 == 1 ? 0x0Fu : 0xFFu;
+      back.write_mask = oi % 4 == 2 ? 0xA5u : 0xFFu;
+      front.sfail = ops[oi];
+      front.dpfail = ops[(oi + 1) % 8];
+      front.dppass = ops[(oi + 2) % 8];
+      back.sfail = ops[(oi + 5) % 8];
+      back.dpfail = ops[(oi + 6) % 8];
+      back.dppass = ops[(oi + 7) % 8];
+      const bool depth_test = (fi + oi) % 4 != 3;
+      const bool depth_write = oi % 2 == 0;
+      const bool clamp = fi % 3 == 0;
+      const CompareFunc df = funcs[(fi * 5 + oi) % 8];
+      SCOPED_TRACE(testing::Message() << "func " << fi << " ops " << oi << " depth " << depth_test << " write " << depth_write
+                                      << " clamp " << clamp);
+      const Result ref = render_stencil_state(with(false, false, false), tris, front, back, depth_test, df, depth_write, clamp);
+      const Result r = render_stencil_state(with(true, true), tris, front, back, depth_test, df, depth_write, clamp);
+      EXPECT_EQ(r.fb.stencil_data(), ref.fb.stencil_data());
+      EXPECT_EQ(r.fb.depth_data(), ref.fb.depth_data());
+      expect_same_counts(r.stats, ref.stats);
+      sfail += ref.stats.stencil_failed;
+      dfail += ref.stats.depth_failed;
+      pass += ref.stats.fragments_passed;
+    }
+  // Every outcome met many times over the sweep (so each op slot was exercised).
+  EXPECT_GT(sfail, 100000u);
+  EXPECT_GT(dfail, 100000u);
+  EXPECT_GT(pass, 100000u);
+}
