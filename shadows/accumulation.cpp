@@ -1,20 +1,17 @@
 // Accumulated hard shadows: the sample loop and the final lit pass.
 #include "shadows/accumulation.h"
 
-#include <chrono>
 #include <stdexcept>
 #include <string>
 
 #include "pipeline/sampler.h"
 #include "pipeline/texture.h"
 #include "shaders/shadow_map.h"
+#include "shadows/frame_skeleton.h"
 
 namespace penumbra::shadows {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
 // Adds `weight` to the visibility target (target 1, blended ONE + ONE) where the pass's tests pass.
 struct AddVisibilityFS {
   float weight = 1.0f;
@@ -66,73 +63,96 @@ std::vector<glm::vec3> accumulation_lights(const AreaLight& light, const glm::ve
 
 void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                                    const AccumSettings& cfg, const FrameOptions& o, PassTimes& t) {
-  if (!fb.has_color(1) || !fb.has_color(2) || !fb.has_stencil())
-    throw std::invalid_argument("accumulation needs the frame buffer of make_frame_buffer");
+  FrameSkeleton f(p, fb, o, t, kVisibility | kRadiance | kStencil, "accumulation");
   const scene::Bounds b = caster_bounds(s);
   const std::vector<glm::vec3> lights = accumulation_lights(light, b.centre(), cfg.samples, cfg.seed);
   const float weight = 1.0f / static_cast<float>(lights.size());
   const bool volumes = cfg.source == AccumSource::ShadowVolumes;
-  const CameraMatrices cam = volumes ? camera_matrices_infinite(s.camera, o.width, o.height)
-                                     : camera_matrices(s.camera, o.width, o.height);
+  const CameraMatrices cam = f.camera(s.camera, volumes);
 
-  auto t0 = Clock::now();
-  begin_frame(fb, o);
   maps_.set_clear_touched_only(o.clear_touched_only);
-  p.clear_color(fb, 0, o.clear_color);
-  p.clear_color(fb, 1, glm::vec4(1.0f));
-  p.clear_color(fb, 2, glm::vec4(0.0f));
-  p.clear_depth(fb, 1.0f);
-  volumes_.depth_prepass(p, fb, s, cam);   // also sets visibility to 0 on every surface
-  t.ms.emplace_back("depth_prepass", ms_since(t0));
+  f.pass("depth_prepass", [&] {
+    f.clear(kColor | kVisibility | kRadiance | kDepth);
+    depth_prepass(p, fb, s, cam, Prepass::AmbientRadiance);   // also sets visibility to 0 on every surface
+  });
 
-  t0 = Clock::now();
-  DrawState add;
-  add.depth.test = true;
-  add.depth.write = false;
-  add.depth.func = CompareFunc::LEqual;
-  add.raster.cull = CullMode::Back;
-  add.color_mask[0] = add.color_mask[2] = ColorMask::none();
-  add.blend[1].enable = true;
-  add.blend[1].src_rgb = add.blend[1].dst_rgb = add.blend[1].src_alpha = add.blend[1].dst_alpha = BlendFactor::One;
-  if (volumes) {
-    add.stencil.test = true;
-    add.stencil.front.func = add.stencil.back.func = CompareFunc::Equal;
-  }
-  for (const glm::vec3& lp : lights) {
-    scene::Light pl = s.light;
-    pl.type = scene::LightType::Point;
-    pl.position = lp;
+  f.pass("samples", [&] {
+    DrawState add;
+    add.depth.test = true;
+    add.depth.write = false;
+    add.depth.func = CompareFunc::LEqual;
+    add.raster.cull = CullMode::Back;
+    add.color_mask[0] = add.color_mask[2] = ColorMask::none();
+    add.blend[1].enable = true;
+    add.blend[1].src_rgb = add.blend[1].dst_rgb = add.blend[1].src_alpha = add.blend[1].dst_alpha = BlendFactor::One;
     if (volumes) {
-      volumes_.stencil_volumes(p, fb, s, homogeneous_light(pl), cam, cfg.volumes);
-      for (const auto& obj : s.objects)
-        p.draw(fb, add, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, AddVisibilityFS{weight});
-    } else {
-      ShadowMapSettings ms = cfg.maps;
-      ms.filter = ShadowFilter::Hard;
-      maps_.render_shadow_map(p, s, pl, ms);
-      const LightView& lv = maps_.light_view();
-      for (const auto& obj : s.objects) {
-        shaders::ShadowReceiverVS vs{obj.model, cam.view_projection, obj.normal_matrix, lv.view_projection, lv.view, lv.perspective};
-        p.draw(fb, add, obj.view(), vs, AddShadowMapVisibilityFS{{&maps_.shadow_map()}, weight});
+      add.stencil.test = true;
+      add.stencil.front.func = add.stencil.back.func = CompareFunc::Equal;
+    }
+    for (const glm::vec3& lp : lights) {
+      scene::Light pl = s.light;
+      pl.type = scene::LightType::Point;
+      pl.position = lp;
+      if (volumes) {
+        volumes_.stencil_volumes(p, fb, s, homogeneous_light(pl), cam, cfg.volumes);
+        for (const auto& obj : s.objects)
+          p.draw(fb, add, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, AddVisibilityFS{weight});
+      } else {
+        ShadowMapSettings ms = cfg.maps;
+        ms.filter = ShadowFilter::Hard;
+        maps_.render_shadow_map(p, s, pl, ms);
+        const LightView& lv = maps_.light_view();
+        for (const auto& obj : s.objects) {
+          shaders::ShadowReceiverVS vs{obj.model, cam.view_projection, obj.normal_matrix, lv.view_projection, lv.view, lv.perspective};
+          p.draw(fb, add, obj.view(), vs, AddShadowMapVisibilityFS{{&maps_.shadow_map()}, weight});
+        }
       }
     }
-  }
-  t.ms.emplace_back("samples", ms_since(t0));
+  });
 
-  t0 = Clock::now();
-  p.copy_color(vis_, fb.color(1));
-  DrawState lit;
-  lit.depth.test = true;
-  lit.depth.write = false;
-  lit.depth.func = CompareFunc::LEqual;
-  lit.raster.cull = CullMode::Back;
-  lit.color_mask[0] = ColorMask::none();
-  const glm::vec3 lc = s.light.color * s.light.intensity;
-  for (const auto& obj : s.objects)
-    p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix},
-           AccumulatedLitFS{&vis_, light.centre, lc, obj.albedo, s.ambient});
-  resolve_display(p, fb, o);
-  t.ms.emplace_back("lit", ms_since(t0));
+  f.pass("lit", [&] {
+    p.copy_color(vis_, fb.color(1));
+    DrawState lit;
+    lit.depth.test = true;
+    lit.depth.write = false;
+    lit.depth.func = CompareFunc::LEqual;
+    lit.raster.cull = CullMode::Back;
+    lit.color_mask[0] = ColorMask::none();
+    const glm::vec3 lc = s.light.color * s.light.intensity;
+    for (const auto& obj : s.objects)
+      p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix},
+             AccumulatedLitFS{&vis_, light.centre, lc, obj.albedo, s.ambient});
+    f.resolve();
+  });
+}
+
+namespace {
+
+// `--algo accum`.
+class AccumTechnique final : public TechniqueWith<AccumSettings> {
+ public:
+  AccumTechnique() : TechniqueWith(knobs()) {}
+  static const KnobList<AccumSettings>& knobs() { return accumulation_knobs(); }
+  void prepare(const PreparedScene& s) override { light_ = area_light_from(s.light, caster_bounds(s).centre()); }
+  void render(TechniqueFrame& f) override {
+    tech_.render(f.pipeline, f.fb, f.scene, light_, settings(), f.options, f.times);
+    f.stats.add("samples", static_cast<double>(settings().samples));
+  }
+
+ private:
+  AccumulationTechnique tech_;
+  AreaLight light_;
+};
+
+}  // namespace
+
+TechniqueInfo accumulation_technique() {
+  return describe<AccumTechnique>(
+      "accum", "N hard shadows from stratified points of the area light (2.3.3)",
+      {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth | kStencil},
+      {{"depth_prepass", "depth and the ambient term"},
+       {"samples", "per point light: its volumes (or shadow map) and 1/N added to the visibility where lit"},
+       {"lit", "the light's centre times the accumulated visibility, then the display resolve"}});
 }
 
 }  // namespace penumbra::shadows

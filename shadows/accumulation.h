@@ -23,6 +23,21 @@ struct AccumSettings {
   ShadowMapSettings maps;           // source ShadowMaps (hard compare per sample)
 };
 
+// The knobs of AccumSettings, with those of its volumes and shadow maps (a flag both have, such
+// as --seed, sets both).
+inline const KnobList<AccumSettings>& accumulation_knobs() {
+  using S = AccumSettings;
+  static const KnobList<S> k = concat(
+      concat(KnobList<S>{int_knob<S>("--samples", &S::samples, 1, 4096, "accum: point lights sampled on the area light"),
+                         choice_knob<S, AccumSource>("--accum-source", &S::source,
+                                                     {{"volumes", AccumSource::ShadowVolumes}, {"maps", AccumSource::ShadowMaps}},
+                                                     "accum: hard shadows from stencil volumes or shadow maps"),
+                         seed_knob<S>(&S::seed)},
+             nested_knobs(&S::volumes, shadow_volume_knobs())),
+      nested_knobs(&S::maps, shadow_map_knobs()));
+  return k;
+}
+
 // The N point lights: sample_point(light, reference, u_i) for u_i = stratified_samples(N, seed).
 std::vector<glm::vec3> accumulation_lights(const AreaLight& light, const glm::vec3& reference, int samples,
                                            std::uint32_t seed);
@@ -41,5 +56,9 @@ class AccumulationTechnique {
   ShadowMapTechnique maps_;
   Texture2D vis_{TextureFormat::R32F, 1, 1};   // target 1 read back for the lit pass (storage kept)
 };
+
+// The registry's `--algo accum`: the scene light as an area light aimed at the casters' centre
+// (the emitter the wedges and the ground truth see).
+TechniqueInfo accumulation_technique();
 
 }  // namespace penumbra::shadows

@@ -1,10 +1,11 @@
 // Scene preparation, camera matrices, and the unshadowed forward pass.
 #include "shadows/frame.h"
+#include "shadows/frame_skeleton.h"
+#include "shadows/technique.h"
 
 #include "scene/prepare.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -95,6 +96,8 @@ CameraMatrices camera_matrices(const scene::Camera& c, int width, int height) {
   return m;
 }
 
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
 double PassTimes::total() const {
   double t = 0.0;
   for (const auto& entry : ms) t += entry.second;
@@ -149,21 +152,39 @@ void write_stencil_png(const std::string& path, const Framebuffer& fb) {
 }
 
 void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const FrameOptions& o, PassTimes& t) {
-  const auto start = std::chrono::steady_clock::now();
-  begin_frame(fb, o);
-  const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-  p.clear_color(fb, 0, o.clear_color);
-  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
-  p.clear_depth(fb, 1.0f);
-  DrawState st;
-  st.depth.test = true;
-  st.raster.cull = CullMode::Back;
-  for (const auto& obj : s.objects) {
-    shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
-    shaders::LambertFS fs{s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient};
-    p.draw(fb, st, obj.view(), vs, fs);
+  FrameSkeleton f(p, fb, o, t, 0, "the unshadowed frame");
+  f.pass("lit", [&] {
+    const CameraMatrices cam = f.camera(s.camera);
+    f.clear(kColor | kVisibility | kDepth);
+    DrawState st;
+    st.depth.test = true;
+    st.raster.cull = CullMode::Back;
+    for (const auto& obj : s.objects) {
+      shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+      shaders::LambertFS fs{s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient};
+      p.draw(fb, st, obj.view(), vs, fs);
+    }
+  });
+}
+
+namespace {
+struct NoSettings {};
+
+// `--algo none`.
+class UnshadowedTechnique final : public TechniqueWith<NoSettings> {
+ public:
+  UnshadowedTechnique() : TechniqueWith(knobs()) {}
+  static const KnobList<NoSettings>& knobs() {
+    static const KnobList<NoSettings> k;
+    return k;
   }
-  t.ms.emplace_back("lit", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  void prepare(const PreparedScene&) override {}
+  void render(TechniqueFrame& f) override { render_unshadowed(f.pipeline, f.fb, f.scene, f.options, f.times); }
+};
+}  // namespace
+
+TechniqueInfo unshadowed_technique() {
+  return describe<UnshadowedTechnique>("none", "no shadows: one Lambert-lit pass", {}, {{"lit", "clear, then the lit pass with depth test"}});
 }
 
 }  // namespace penumbra::shadows

@@ -2,6 +2,7 @@
 // per-pass timings, and the unshadowed forward pass.
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,6 +65,11 @@ struct CameraMatrices {
   glm::mat4 view{1.0f}, projection{1.0f}, view_projection{1.0f};
 };
 CameraMatrices camera_matrices(const scene::Camera& c, int width, int height);
+
+// The clock of pass times and of the bench: monotonic wall-clock time.
+using Clock = std::chrono::steady_clock;
+// Milliseconds from t to now.
+double ms_since(Clock::time_point t);
 
 // Wall-clock time of each pass of a frame, in submission order.
 struct PassTimes {

@@ -3,7 +3,6 @@
 #include "shadows/penumbra_wedge.h"
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -11,36 +10,13 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/trigonometric.hpp>
 
+#include "shadows/frame_skeleton.h"
 #include "shadows/shadow_map.h"
 #include "shadows/wedge_culling.h"
 
 namespace penumbra::shadows {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
-// Depth-only pre-pass: LitVS's exact transform (world = model * p, then view-projection), so the
-// lit pass's depths equal these bit for bit and its LEqual test keeps exactly these surfaces;
-// no colour output, so the pipeline skips the varyings (nothing reads colour from this pass:
-// the lit pass writes the whole radiance).
-struct SceneDepthVS {
-  glm::mat4 model{1.0f};
-  glm::mat4 view_projection{1.0f};
-  shaders::PositionVaryings operator()(const shaders::MeshVertex& v) const {
-    const glm::vec4 world = model * glm::vec4(v.position, 1.0f);
-    return {view_projection * world};
-  }
-};
-
-void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam) {
-  DrawState st;
-  st.depth.test = true;
-  st.raster.cull = CullMode::Back;
-  for (auto& m : st.color_mask) m = ColorMask::none();
-  for (const auto& obj : s.objects) p.draw(fb, st, obj.view(), SceneDepthVS{obj.model, cam.view_projection}, shaders::DepthOnlyFS{});
-}
-
 // Final resolve (report 3.2.3, last step): the visibility is clamped to [0, 1] here and only
 // here. Wedge terms are signed and their sum is the covered fraction only once every wedge is
 // in; clamping earlier would make the result depend on the order of the wedges. Outside [0, 1]
@@ -365,24 +341,18 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
       if (zpass && part == shaders::UmbraPart::Caps) continue;
       setup.part = part;
       const DrawState& st = part == shaders::UmbraPart::Caps ? caps : quads;
-      if (cfg.extrusion == Extrusion::Cpu) {
-        cpu_umbra_.clear();
-        const std::size_t edges = extrude_umbra_cpu(obj, setup, cpu_umbra_);
+      const auto build = [&](std::vector<shaders::UmbraMeshVertex>& out) {
+        const std::size_t edges = extrude_umbra_cpu(obj, setup, out);
         if (part == shaders::UmbraPart::Quads) stats_.silhouette_edges += edges;
-        if (cpu_umbra_.empty()) continue;
-        MeshView<shaders::UmbraMeshVertex> m;
-        m.vertices = cpu_umbra_;
-        if (part == shaders::UmbraPart::Caps) p.draw(f, st, m, shaders::UmbraVS{cam.view_projection}, cfs);
-        else p.draw(f, st, m, shaders::UmbraVS{cam.view_projection}, qfs);
+      };
+      const shaders::UmbraVS cpu_vs{cam.view_projection};
+      const shaders::VolumeVS vs{obj.model, cam.view_projection};
+      const shaders::UmbraVolumeGS gs{cam.view_projection, setup};
+      if (part == shaders::UmbraPart::Caps) {
+        draw_extruded(p, f, st, cfg.extrusion, obj, cpu_umbra_, build, cpu_vs, vs, gs, cfs);
       } else {
-        const shaders::VolumeVS vs{obj.model, cam.view_projection};
-        const shaders::UmbraVolumeGS gs{cam.view_projection, setup};
-        if (part == shaders::UmbraPart::Caps) {
-          p.draw(f, st, obj.adjacency_view(), vs, gs, cfs);
-        } else {
-          const DrawStats ds = p.draw(f, st, obj.adjacency_view(), vs, gs, qfs);
-          stats_.silhouette_edges += ds.gs_vertices_emitted / 4;
-        }
+        const DrawStats ds = draw_extruded(p, f, st, cfg.extrusion, obj, cpu_umbra_, build, cpu_vs, vs, gs, qfs);
+        if (cfg.extrusion == Extrusion::Gs) stats_.silhouette_edges += ds.gs_vertices_emitted / 4;
       }
     }
   }
@@ -464,74 +434,100 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
 void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                                     const PenumbraWedgeSettings& cfg, const FrameOptions& o, PassTimes& t) {
   validate(cfg);
-  if (!fb.has_color(1) || !fb.has_color(2) || !fb.has_depth())
-    throw std::invalid_argument("penumbra wedges need the frame buffer of make_frame_buffer");
-  if (fb.width() != o.width || fb.height() != o.height)
-    throw std::invalid_argument("penumbra wedges: frame buffer is " + std::to_string(fb.width()) + "x" +
-                                std::to_string(fb.height()) + " but the frame options say " + std::to_string(o.width) +
-                                "x" + std::to_string(o.height));
+  FrameSkeleton f(p, fb, o, t, kVisibility | kRadiance | kDepth, "penumbra wedges", true);
   stats_ = {};
-  begin_frame(fb, o);
-  const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
+  const CameraMatrices cam = f.camera(s.camera, true);
 
-  auto t0 = Clock::now();
   const bool scaled = cfg.visibility_scale < 1.0f;
-  p.clear_color(fb, 0, o.clear_color);
-  if (scaled) p.clear_color(fb, 1, glm::vec4(1.0f));   // else umbra_pass clears it
-  p.clear_color(fb, 2, glm::vec4(0.0f));
-  p.clear_depth(fb, 1.0f);
-  depth_prepass(p, fb, s, cam);
   Framebuffer* vf = &fb;
-  if (scaled) {
-    const int vw = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.width) * cfg.visibility_scale)));
-    const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
-    if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
-    vis_fb_.set_clear_touched_only(o.clear_touched_only);
-    p.clear_depth(vis_fb_, 1.0f);
-    depth_prepass(p, vis_fb_, s, cam);
-    vf = &vis_fb_;
-  }
-  vis_w_ = vf->width();
-  vis_h_ = vf->height();
-  t.ms.emplace_back("depth_prepass", ms_since(t0));
+  f.pass("depth_prepass", [&] {
+    f.clear(kColor | (scaled ? unsigned{kVisibility} : 0u) | kRadiance | kDepth);   // unscaled, umbra_pass clears the visibility
+    depth_prepass(p, fb, s, cam, Prepass::DepthOnly);
+    if (scaled) {
+      const int vw = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.width) * cfg.visibility_scale)));
+      const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
+      if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
+      vis_fb_.set_clear_touched_only(o.clear_touched_only);
+      p.clear_depth(vis_fb_, 1.0f);
+      depth_prepass(p, vis_fb_, s, cam, Prepass::DepthOnly);
+      vf = &vis_fb_;
+    }
+    vis_w_ = vf->width();
+    vis_h_ = vf->height();
+  });
 
   // The near-plane rectangle lies within eye_margin_ of the eye (1 % to spare).
   const float tan_half = std::tan(0.5f * glm::radians(s.camera.fov_y_degrees));
   const float aspect = static_cast<float>(o.width) / static_cast<float>(o.height);
   eye_margin_ = 1.01f * s.camera.near * std::sqrt(1.0f + tan_half * tan_half * (1.0f + aspect * aspect));
 
-  t0 = Clock::now();
-  umbra_pass(p, *vf, s, light, cam, cfg);
-  t.ms.emplace_back("umbra", ms_since(t0));
+  f.pass("umbra", [&] { umbra_pass(p, *vf, s, light, cam, cfg); });
+  f.pass("wedges", [&] {
+    wedge_passes(p, *vf, s, light, cam, cfg);
+    raw_ = vf->color(1).floats();
+  });
 
-  t0 = Clock::now();
-  wedge_passes(p, *vf, s, light, cam, cfg);
-  raw_ = vf->color(1).floats();
-  t.ms.emplace_back("wedges", ms_since(t0));
+  f.pass("lit", [&] {
+    WedgeLitFS fs;
+    fs.visibility = raw_.data();
+    fs.vis_w = vf->width();
+    fs.vis_h = vf->height();
+    fs.filtered = scaled;
+    fs.scale = glm::vec2(static_cast<float>(vf->width()) / static_cast<float>(o.width),
+                         static_cast<float>(vf->height()) / static_cast<float>(o.height));
+    fs.light_position = light.centre;
+    fs.light_color = s.light.color * s.light.intensity;
+    fs.ambient = s.ambient;
+    DrawState lit;
+    lit.depth.test = true;
+    lit.depth.write = false;
+    lit.depth.func = CompareFunc::LEqual;
+    lit.raster.cull = CullMode::Back;
+    lit.color_mask[0] = lit.color_mask[3] = ColorMask::none();
+    for (const auto& obj : s.objects) {
+      fs.albedo = obj.albedo;
+      p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, fs);
+    }
+    f.resolve();
+  });
+}
 
-  t0 = Clock::now();
-  WedgeLitFS fs;
-  fs.visibility = raw_.data();
-  fs.vis_w = vf->width();
-  fs.vis_h = vf->height();
-  fs.filtered = scaled;
-  fs.scale = glm::vec2(static_cast<float>(vf->width()) / static_cast<float>(o.width),
-                       static_cast<float>(vf->height()) / static_cast<float>(o.height));
-  fs.light_position = light.centre;
-  fs.light_color = s.light.color * s.light.intensity;
-  fs.ambient = s.ambient;
-  DrawState lit;
-  lit.depth.test = true;
-  lit.depth.write = false;
-  lit.depth.func = CompareFunc::LEqual;
-  lit.raster.cull = CullMode::Back;
-  lit.color_mask[0] = lit.color_mask[3] = ColorMask::none();
-  for (const auto& obj : s.objects) {
-    fs.albedo = obj.albedo;
-    p.draw(fb, lit, obj.view(), shaders::LitVS{obj.model, cam.view_projection, obj.normal_matrix}, fs);
+namespace {
+
+// `--algo wedges`.
+class WedgeTechnique final : public TechniqueWith<PenumbraWedgeSettings> {
+ public:
+  WedgeTechnique() : TechniqueWith(knobs()) {}
+  static const KnobList<PenumbraWedgeSettings>& knobs() { return penumbra_wedge_knobs(); }
+  void prepare(const PreparedScene& s) override { light_ = area_light_from(s.light, caster_bounds(s).centre()); }
+  void render(TechniqueFrame& f) override {
+    tech_.render(f.pipeline, f.fb, f.scene, light_, settings(), f.options, f.times);
+    const PenumbraWedgeStats& w = tech_.stats();
+    f.stats.add("silhouette_edges", static_cast<double>(w.silhouette_edges));
+    f.stats.add("wedges", static_cast<double>(w.wedges));
+    f.stats.add("wedges_near_eye", static_cast<double>(w.wedges_near_eye));
+    f.stats.add("wedges_clamped", static_cast<double>(w.wedges_clamped));
+    f.stats.add("wedge_triangles", static_cast<double>(w.wedge_triangles));
+    f.stats.add("wedge_fragments", static_cast<double>(w.wedge_fragments));
+    f.stats.add("wedge_fragments_shaded", static_cast<double>(w.wedge_fragments_shaded));
+    f.stats.add("culled_casters", static_cast<double>(w.culled_casters));
   }
-  resolve_display(p, fb, o);
-  t.ms.emplace_back("lit", ms_since(t0));
+
+ private:
+  PenumbraWedgeTechnique tech_;
+  AreaLight light_;
+};
+
+}  // namespace
+
+TechniqueInfo penumbra_wedge_technique() {
+  return describe<WedgeTechnique>(
+      "wedges", "penumbra wedges, soft shadow volumes for spherical and rectangular lights (3.2, 4.5)",
+      {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth},
+      {{"depth_prepass", "depth only (also into the reduced visibility buffer)"},
+       {"umbra", "the light centre's z-fail volumes counted into the visibility, V = 1 - count"},
+       {"wedges", "per silhouette edge a wedge adding the signed light coverage"},
+       {"lit", "visibility clamped to [0, 1], lighting, display resolve"}});
 }
 
 }  // namespace penumbra::shadows

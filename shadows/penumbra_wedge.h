@@ -41,6 +41,21 @@ struct PenumbraWedgeSettings {
   bool cull_casters = true;
 };
 
+// The knobs of PenumbraWedgeSettings (the light's shape and size come from the scene light).
+inline const KnobList<PenumbraWedgeSettings>& penumbra_wedge_knobs() {
+  using S = PenumbraWedgeSettings;
+  static const KnobList<S> k = {
+      extrusion_knob<S>(&S::extrusion),
+      choice_knob<S, WedgeCoverage>("--coverage", &S::coverage, {{"exact", WedgeCoverage::Exact}, {"lut", WedgeCoverage::Lut}},
+                                    "wedges: light coverage by exact clipping or the report's lookup table"),
+      float_knob<S>("--visibility-scale", &S::visibility_scale, "wedges: visibility buffer resolution / frame, in (0, 1]", 0.0625f, 1.0f),
+      switch_knob<S>("--no-wedge-plane-rejection", &S::wedge_plane_rejection, false,
+                     "wedges: run the coverage for every wedge fragment (the skip's image is identical)"),
+      cull_casters_knob<S>(&S::cull_casters),
+  };
+  return k;
+}
+
 // Throws std::invalid_argument naming the bad setting.
 void validate(const PenumbraWedgeSettings& s);
 
@@ -133,5 +148,9 @@ class PenumbraWedgeTechnique {
   bool unbounded_wedges_ = false;
   std::vector<char> culled_;   // per object of the last frame: umbra and wedges skipped
 };
+
+// The registry's `--algo wedges`: the scene light as an area light aimed at the casters' centre
+// (the emitter accum and the ground truth see).
+TechniqueInfo penumbra_wedge_technique();
 
 }  // namespace penumbra::shadows

@@ -4,7 +4,6 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
-#include <chrono>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -13,13 +12,11 @@
 #include "shaders/shadow_cube.h"
 #include "shaders/shadow_map.h"
 #include "shadows/shadow_map_culling.h"
+#include "shadows/frame_skeleton.h"
 
 namespace penumbra::shadows {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
 template <class FS>
 void draw_receivers(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam,
                     const LightView& lv, FS fs) {
@@ -188,86 +185,118 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
 
 void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,
                                 const FrameOptions& o, PassTimes& t) {
-  auto t0 = Clock::now();
-  begin_frame(fb, o);
+  FrameSkeleton f(p, fb, o, t, 0, "shadow mapping");
   clear_touched_only_ = o.clear_touched_only;
-  used_cube_ = cfg.projection == ShadowProjection::Cube ||
-               (cfg.projection == ShadowProjection::Auto && cfg.filter != ShadowFilter::Pcss && needs_cube(s.light, caster_bounds(s)));
-  if (used_cube_ && cfg.filter == ShadowFilter::Pcss)
-    throw std::invalid_argument("PCSS with a cube shadow map is not supported: use the frustum projection");
-  if (used_cube_ && s.light.type != scene::LightType::Point)
-    throw std::invalid_argument("a cube shadow map needs a point light");
-  // The cube path draws every caster: its reads cross face edges (seamless taps), and a point
-  // light among the casters sees them all around; a per-face reach argument is not made.
-  culled_casters_ = 0;
-  const CameraMatrices view_cam = camera_matrices(s.camera, o.width, o.height);
-  if (used_cube_) render_cube_map(p, s, cfg);
-  else render_shadow_map(p, s, s.light, cfg, &view_cam);
-  // PCSS's early outs answer wide footprints from a min/max pyramid of the map: built once
-  // per frame, part of the shadow-map pass's time, only when they are on.
-  const bool pyramid = !used_cube_ && cfg.filter == ShadowFilter::Pcss && cfg.early_outs;
-  if (pyramid) pyramid_.build(map_);
-  t.ms.emplace_back("shadow_map", ms_since(t0));
+  const CameraMatrices cam = f.camera(s.camera);
+  bool pyramid = false;
+  f.pass("shadow_map", [&] {
+    used_cube_ = cfg.projection == ShadowProjection::Cube ||
+                 (cfg.projection == ShadowProjection::Auto && cfg.filter != ShadowFilter::Pcss && needs_cube(s.light, caster_bounds(s)));
+    if (used_cube_ && cfg.filter == ShadowFilter::Pcss)
+      throw std::invalid_argument("PCSS with a cube shadow map is not supported: use the frustum projection");
+    if (used_cube_ && s.light.type != scene::LightType::Point)
+      throw std::invalid_argument("a cube shadow map needs a point light");
+    // The cube path draws every caster: its reads cross face edges (seamless taps), and a point
+    // light among the casters sees them all around; a per-face reach argument is not made.
+    culled_casters_ = 0;
+    if (used_cube_) render_cube_map(p, s, cfg);
+    else render_shadow_map(p, s, s.light, cfg, &cam);
+    // PCSS's early outs answer wide footprints from a min/max pyramid of the map: built once
+    // per frame, part of the shadow-map pass's time, only when they are on.
+    pyramid = !used_cube_ && cfg.filter == ShadowFilter::Pcss && cfg.early_outs;
+    if (pyramid) pyramid_.build(map_);
+  });
 
-  if (used_cube_) {
-    t0 = Clock::now();
-    const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-    p.clear_color(fb, 0, o.clear_color);
-    if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
-    p.clear_depth(fb, 1.0f);
-    DrawState st;
-    st.depth.test = true;
-    st.raster.cull = CullMode::Back;
-    shaders::CubeShadow cs{&cube_, s.light.position, cube_near_, cube_far_, cfg.filter != ShadowFilter::Hard,
-                           cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
-    for (const auto& obj : s.objects) {
-      shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
-      shaders::CubeShadowedLambertFS fs{cs, s.light.position, s.light.color * s.light.intensity, obj.albedo, s.ambient,
-                                        cfg.light_facing_rejection};
-      p.draw(fb, st, obj.view(), vs, fs);
+  f.pass("lit", [&] {
+    f.clear(kColor | kVisibility | kDepth);
+    const glm::vec3 lc = s.light.color * s.light.intensity;
+    const bool lfr = cfg.light_facing_rejection;
+    if (used_cube_) {
+      DrawState st;
+      st.depth.test = true;
+      st.raster.cull = CullMode::Back;
+      shaders::CubeShadow cs{&cube_, s.light.position, cube_near_, cube_far_, cfg.filter != ShadowFilter::Hard,
+                             cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
+      for (const auto& obj : s.objects) {
+        shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+        shaders::CubeShadowedLambertFS fs{cs, s.light.position, lc, obj.albedo, s.ambient, lfr};
+        p.draw(fb, st, obj.view(), vs, fs);
+      }
+      return;
     }
-    t.ms.emplace_back("lit", ms_since(t0));
-    return;
+    switch (cfg.filter) {
+      case ShadowFilter::Hard:
+        draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
+        break;
+      case ShadowFilter::Bilinear:
+        draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
+        break;
+      case ShadowFilter::Pcf:
+        draw_receivers(p, fb, s, cam, light_,
+                       shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient, lfr});
+        break;
+      case ShadowFilter::Pcss: {
+        shaders::PcssShadow pc;
+        pc.map = &map_;
+        pc.perspective = light_.perspective;
+        pc.near = light_.near;
+        pc.far = light_.far;
+        pc.extent = light_.extent;
+        pc.light_size = cfg.light_size;
+        pc.blocker_grid = cfg.blocker_grid;
+        pc.filter_grid = cfg.filter_grid;
+        pc.poisson = cfg.poisson;
+        pc.adaptive = cfg.adaptive;
+        pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
+        pc.pyramid = pyramid ? &pyramid_ : nullptr;
+        pc.seed = cfg.seed;
+        draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient, lfr});
+        break;
+      }
+    }
+  });
+}
+
+namespace {
+
+// `--algo shadowmap|pcf|pcss`: one type per filter.
+template <ShadowFilter F>
+class MapTechnique final : public TechniqueWith<ShadowMapSettings> {
+ public:
+  MapTechnique() : TechniqueWith(knobs()) {}
+  static const KnobList<ShadowMapSettings>& knobs() { return shadow_map_knobs(); }
+  void prepare(const PreparedScene& s) override {
+    const scene::Light& l = s.light;
+    light_size_ = l.shape == scene::LightShape::Sphere ? 2.0f * l.radius : std::max(l.size.x, l.size.y);
+  }
+  void render(TechniqueFrame& f) override {
+    ShadowMapSettings s = settings();
+    s.light_size = light_size_;
+    s.filter = F == ShadowFilter::Pcf && s.pcf_bilinear && s.pcf == 1 ? ShadowFilter::Bilinear : F;
+    tech_.render(f.pipeline, f.fb, f.scene, s, f.options, f.times);
+    f.stats.add("culled_casters", static_cast<double>(tech_.culled_casters()));
   }
 
-  t0 = Clock::now();
-  const CameraMatrices cam = camera_matrices(s.camera, o.width, o.height);
-  p.clear_color(fb, 0, o.clear_color);
-  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
-  p.clear_depth(fb, 1.0f);
-  const glm::vec3 lc = s.light.color * s.light.intensity;
-  const bool lfr = cfg.light_facing_rejection;
-  switch (cfg.filter) {
-    case ShadowFilter::Hard:
-      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
-      break;
-    case ShadowFilter::Bilinear:
-      draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
-      break;
-    case ShadowFilter::Pcf:
-      draw_receivers(p, fb, s, cam, light_,
-                     shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient, lfr});
-      break;
-    case ShadowFilter::Pcss: {
-      shaders::PcssShadow pc;
-      pc.map = &map_;
-      pc.perspective = light_.perspective;
-      pc.near = light_.near;
-      pc.far = light_.far;
-      pc.extent = light_.extent;
-      pc.light_size = cfg.light_size;
-      pc.blocker_grid = cfg.blocker_grid;
-      pc.filter_grid = cfg.filter_grid;
-      pc.poisson = cfg.poisson;
-      pc.adaptive = cfg.adaptive;
-      pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
-      pc.pyramid = pyramid ? &pyramid_ : nullptr;
-      pc.seed = cfg.seed;
-      draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient, lfr});
-      break;
-    }
-  }
-  t.ms.emplace_back("lit", ms_since(t0));
+ private:
+  ShadowMapTechnique tech_;
+  float light_size_ = ShadowMapSettings{}.light_size;
+};
+
+std::vector<PassInfo> map_passes() {
+  return {{"shadow_map", "depth from the light into the shadow map (a cube map for a point light among the casters)"},
+          {"lit", "clear, then the lit pass comparing each fragment with the map"}};
+}
+
+}  // namespace
+
+TechniqueInfo shadow_map_technique() {
+  return describe<MapTechnique<ShadowFilter::Hard>>("shadowmap", "depth map from the light, one compare (2.2)", {}, map_passes());
+}
+TechniqueInfo pcf_technique() {
+  return describe<MapTechnique<ShadowFilter::Pcf>>("pcf", "N x N box of compares with receiver-plane depth bias (2.2.2)", {}, map_passes());
+}
+TechniqueInfo pcss_technique() {
+  return describe<MapTechnique<ShadowFilter::Pcss>>("pcss", "blocker search, eq. 3.1 penumbra, variable PCF (3.1)", {.soft = true}, map_passes());
 }
 
 }  // namespace penumbra::shadows

@@ -9,6 +9,8 @@
 #include "shaders/depth_range_pyramid.h"
 #include "shadows/frame.h"
 #include "shadows/light_space.h"
+#include "shadows/settings.h"
+#include "shadows/technique.h"
 
 namespace penumbra::shadows {
 
@@ -47,6 +49,32 @@ struct ShadowMapSettings {
   // can read (shadows/shadow_map_culling.h; design contract 4: the image is identical).
   bool cull_casters = true;
 };
+
+// The knobs of ShadowMapSettings, each declared once (the defaults are the initializers above);
+// `filter` is the technique's (shadowmap, pcf, pcss) and `light_size` the scene light's.
+inline const KnobList<ShadowMapSettings>& shadow_map_knobs() {
+  using S = ShadowMapSettings;
+  static const KnobList<S> k = {
+      int_knob<S>("--shadow-res", &S::resolution, 256, 8192, "Shadow map resolution (256..8192)"),
+      int_knob<S>("--pcf", &S::pcf, 1, 64, "PCF kernel size N (N x N compares)"),
+      switch_knob<S>("--pcf-bilinear", &S::pcf_bilinear, true, "Each PCF tap is a bilinear compare"),
+      int_knob<S>("--blocker-grid", &S::blocker_grid, 1, 64, "PCSS blocker search grid N (N x N)"),
+      int_knob<S>("--filter-grid", &S::filter_grid, 1, 64, "PCSS filter grid N (N x N)"),
+      switch_knob<S>("--poisson", &S::poisson, true, "PCSS: Poisson-disk taps rotated per pixel"),
+      switch_knob<S>("--adaptive", &S::adaptive, true, "PCSS: adaptive filter size"),
+      switch_knob<S>("--no-early-out", &S::early_outs, false, "PCSS: disable the (exact) lit / umbra early outs"),
+      float_knob<S>("--offset-factor", &S::offset_factor, "Shadow map polygon offset factor"),
+      float_knob<S>("--offset-units", &S::offset_units, "Shadow map polygon offset units"),
+      choice_knob<S, ShadowProjection>("--shadow-projection", &S::projection,
+                                       {{"auto", ShadowProjection::Auto}, {"frustum", ShadowProjection::Frustum}, {"cube", ShadowProjection::Cube}},
+                                       "Shadow map projection: auto, frustum, or cube (omni)"),
+      switch_knob<S>("--no-light-facing-rejection", &S::light_facing_rejection, false,
+                     "Shadow maps: look up the map also for fragments facing away from the light (the skip's image is identical)"),
+      cull_casters_knob<S>(&S::cull_casters),
+      seed_knob<S>(&S::seed),
+  };
+  return k;
+}
 
 // Throws std::invalid_argument naming the bad setting.
 void validate(const ShadowMapSettings& s);
@@ -105,6 +133,13 @@ class ShadowMapTechnique {
   std::uint64_t culled_casters_ = 0;
   float cube_near_ = 0.05f, cube_far_ = 100.0f;
 };
+
+// The registry's `--algo shadowmap`, `pcf` and `pcss`: ShadowMapTechnique with the filter fixed
+// (pcf: a bilinear compare for a 1-tap kernel with --pcf-bilinear) and PCSS's light size from
+// the scene light (the sphere's diameter or the rectangle's larger side).
+TechniqueInfo shadow_map_technique();
+TechniqueInfo pcf_technique();
+TechniqueInfo pcss_technique();
 
 // World bounds of the objects that cast shadows.
 scene::Bounds caster_bounds(const PreparedScene& s);

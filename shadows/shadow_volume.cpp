@@ -1,20 +1,17 @@
 // Stencil shadow volume passes.
 #include "shadows/shadow_volume.h"
 
-#include <chrono>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "shaders/shadow_volume.h"
 #include "shadows/caster_culling.h"
+#include "shadows/frame_skeleton.h"
 
 namespace penumbra::shadows {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
 // Linear radiance of the direct term (albedo * light * N.L), added where the stencil is 0;
 // output 1 marks the pixel lit in the visibility target.
 struct DirectLightFS {
@@ -50,22 +47,6 @@ struct DirectLightFS {
   }
 };
 
-// The ambient term; output 1 = 0 (not yet known to be lit).
-struct AmbientFS {
-  glm::vec3 albedo{0.8f};
-  glm::vec3 ambient{0.1f};
-  template <int N>
-  std::array<lanes::Vec4<N>, kMaxColorTargets> shade(const FragmentLanes<shaders::LitVaryings, N>&) const {
-    return {lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(0.0f)), lanes::Vec4<N>(glm::vec4(albedo * ambient, 1.0f)),
-            lanes::Vec4<N>(glm::vec4(0.0f))};
-  }
-  FragmentOutput operator()(const shaders::LitVaryings&, const FragCoord&) const {
-    FragmentOutput o;
-    o.color[1] = glm::vec4(0.0f);
-    o.color[2] = glm::vec4(albedo * ambient, 1.0f);
-    return o;
-  }
-};
 }  // namespace
 
 glm::vec4 homogeneous_light(const scene::Light& l) {
@@ -134,16 +115,6 @@ VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light) {
   return c;
 }
 
-void ShadowVolumeTechnique::depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam) {
-  DrawState st;
-  st.depth.test = true;
-  st.raster.cull = CullMode::Back;
-  for (const auto& obj : s.objects) {
-    shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
-    p.draw(fb, st, obj.view(), vs, AmbientFS{obj.albedo, s.ambient});
-  }
-}
-
 void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
                                             const CameraMatrices& cam, const ShadowVolumeSettings& cfg) {
   p.clear_stencil(fb, 0);
@@ -171,22 +142,19 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
       ++stats_.culled_casters;
       continue;
     }
-    DrawStats ds;
-    if (cfg.extrusion == Extrusion::Cpu) {
-      cpu_volume_.clear();
-      cpu_front_cap_.clear();
-      stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, cpu_volume_, &cpu_front_cap_);
-      // To clip space on the CPU with the geometry shader's arithmetic (shaders::volume_clip,
-      // front caps pushed back), drawn with a pass-through vertex stage.
-      for (std::size_t i = 0; i < cpu_volume_.size(); ++i)
-        cpu_volume_[i] = shaders::volume_clip(cam.view_projection, cpu_volume_[i], cpu_front_cap_[i / 3] != 0);
-      MeshView<glm::vec4> m;
-      m.vertices = cpu_volume_;
-      ds = p.draw(fb, st, m, shaders::ClipSpaceVS{}, shaders::StencilOnlyFS{});
-      stats_.volume_triangles += cpu_volume_.size() / 3;
-    } else {
-      ds = p.draw(fb, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
-                  shaders::ShadowVolumeGS{cam.view_projection, light, caps}, shaders::StencilOnlyFS{});
+    const DrawStats ds = draw_extruded(
+        p, fb, st, cfg.extrusion, obj, cpu_volume_,
+        [&](std::vector<glm::vec4>& out) {
+          cpu_front_cap_.clear();
+          stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, out, &cpu_front_cap_);
+          // To clip space on the CPU with the geometry shader's arithmetic (shaders::volume_clip,
+          // front caps pushed back), drawn with a pass-through vertex stage.
+          for (std::size_t i = 0; i < out.size(); ++i) out[i] = shaders::volume_clip(cam.view_projection, out[i], cpu_front_cap_[i / 3] != 0);
+          stats_.volume_triangles += out.size() / 3;
+        },
+        shaders::ClipSpaceVS{}, shaders::VolumeVS{obj.model, cam.view_projection},
+        shaders::ShadowVolumeGS{cam.view_projection, light, caps}, shaders::StencilOnlyFS{});
+    if (cfg.extrusion == Extrusion::Gs) {
       const VolumeCount c = count_volume(obj, light);
       stats_.silhouette_edges += c.silhouette_edges;
       stats_.volume_triangles += 2 * c.silhouette_edges + (caps ? 2 * c.light_facing : 0);
@@ -197,48 +165,76 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
 
 void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, std::span<const scene::Light> lights,
                                    const ShadowVolumeSettings& cfg, const FrameOptions& o, PassTimes& t) {
-  if (!fb.has_stencil()) throw std::invalid_argument("shadow volumes need a stencil buffer");
-  if (!fb.has_color(2)) throw std::invalid_argument("shadow volumes need the RGBA32F radiance target 2 (make_frame_buffer)");
+  FrameSkeleton f(p, fb, o, t, kRadiance | kStencil, "shadow volumes");
   stats_ = {};
-  begin_frame(fb, o);
-  const CameraMatrices cam = camera_matrices_infinite(s.camera, o.width, o.height);
-  auto t0 = Clock::now();
-  p.clear_color(fb, 0, o.clear_color);
-  if (fb.has_color(1)) p.clear_color(fb, 1, glm::vec4(1.0f));
-  p.clear_color(fb, 2, glm::vec4(0.0f));
-  p.clear_depth(fb, 1.0f);
-  depth_prepass(p, fb, s, cam);
-  t.ms.emplace_back("depth_prepass", ms_since(t0));
+  const CameraMatrices cam = f.camera(s.camera, true);
+  f.pass("depth_prepass", [&] {
+    f.clear(kColor | kVisibility | kRadiance | kDepth);
+    depth_prepass(p, fb, s, cam, Prepass::AmbientRadiance);
+  });
 
   double volumes_ms = 0.0, lit_ms = 0.0;
   for (std::size_t li = 0; li < lights.size(); ++li) {
     const glm::vec4 lh = homogeneous_light(lights[li]);
-    t0 = Clock::now();
-    stencil_volumes(p, fb, s, lh, cam, cfg);
-    volumes_ms += ms_since(t0);
-
-    t0 = Clock::now();
-    DrawState st;
-    st.depth.test = true;
-    st.depth.write = false;
-    st.depth.func = CompareFunc::LEqual;
-    st.raster.cull = CullMode::Back;
-    st.stencil.test = true;
-    st.stencil.front.func = st.stencil.back.func = CompareFunc::Equal;   // lit where the count is 0
-    st.color_mask[0] = ColorMask::none();
-    if (li > 0) st.color_mask[1] = ColorMask::none();
-    st.blend[2].enable = true;                                            // lights add up
-    st.blend[2].src_rgb = st.blend[2].dst_rgb = st.blend[2].src_alpha = st.blend[2].dst_alpha = BlendFactor::One;
-    for (const auto& obj : s.objects) {
-      shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
-      p.draw(fb, st, obj.view(), vs, DirectLightFS{lights[li].position, lh, lights[li].color * lights[li].intensity, obj.albedo});
-    }
-    lit_ms += ms_since(t0);
+    f.time_into(volumes_ms, [&] { stencil_volumes(p, fb, s, lh, cam, cfg); });
+    f.time_into(lit_ms, [&] {
+      DrawState st;
+      st.depth.test = true;
+      st.depth.write = false;
+      st.depth.func = CompareFunc::LEqual;
+      st.raster.cull = CullMode::Back;
+      st.stencil.test = true;
+      st.stencil.front.func = st.stencil.back.func = CompareFunc::Equal;   // lit where the count is 0
+      st.color_mask[0] = ColorMask::none();
+      if (li > 0) st.color_mask[1] = ColorMask::none();
+      st.blend[2].enable = true;                                            // lights add up
+      st.blend[2].src_rgb = st.blend[2].dst_rgb = st.blend[2].src_alpha = st.blend[2].dst_alpha = BlendFactor::One;
+      for (const auto& obj : s.objects) {
+        shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+        p.draw(fb, st, obj.view(), vs, DirectLightFS{lights[li].position, lh, lights[li].color * lights[li].intensity, obj.albedo});
+      }
+    });
   }
-  t.ms.emplace_back("volumes", volumes_ms);
-  t0 = Clock::now();
-  resolve_display(p, fb, o);
-  t.ms.emplace_back("lit", lit_ms + ms_since(t0));
+  f.add_pass("volumes", volumes_ms);
+  f.time_into(lit_ms, [&] { f.resolve(); });
+  f.add_pass("lit", lit_ms);
+}
+
+namespace {
+
+// `--algo sv-zpass|sv-zfail`.
+template <VolumeCounting C>
+class VolumeTechnique final : public TechniqueWith<ShadowVolumeSettings> {
+ public:
+  VolumeTechnique() : TechniqueWith(knobs()) {}
+  static const KnobList<ShadowVolumeSettings>& knobs() { return shadow_volume_knobs(); }
+  void prepare(const PreparedScene&) override {}
+  void render(TechniqueFrame& f) override {
+    ShadowVolumeSettings s = settings();
+    s.counting = C;
+    const scene::Light lights[1] = {f.scene.light};
+    tech_.render(f.pipeline, f.fb, f.scene, lights, s, f.options, f.times);
+    const ShadowVolumeStats& v = tech_.stats();
+    f.stats.add("silhouette_edges", static_cast<double>(v.silhouette_edges));
+    f.stats.add("volume_triangles", static_cast<double>(v.volume_triangles));
+    f.stats.add("stencil_fragments", static_cast<double>(v.stencil_fragments));
+    f.stats.add("culled_casters", static_cast<double>(v.culled_casters));
+  }
+
+ private:
+  ShadowVolumeTechnique tech_;
+};
+
+}  // namespace
+
+TechniqueInfo shadow_volume_technique(VolumeCounting counting) {
+  const TechniqueTraits traits{.exact = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth | kStencil};
+  const std::vector<PassInfo> passes = {{"depth_prepass", "depth and the ambient term"},
+                                        {"volumes", "the light's volumes counted in the stencil buffer"},
+                                        {"lit", "the direct light where the count is 0, then the display resolve"}};
+  if (counting == VolumeCounting::ZPass)
+    return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes);
+  return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)", traits, passes);
 }
 
 }  // namespace penumbra::shadows

@@ -12,6 +12,8 @@
 
 #include "pipeline/draw.h"
 #include "shadows/frame.h"
+#include "shadows/settings.h"
+#include "shadows/technique.h"
 
 namespace penumbra::shadows {
 
@@ -29,6 +31,42 @@ struct ShadowVolumeSettings {
   // (shadows/caster_culling.h); the stencil and the image are identical either way.
   bool cull_casters = true;
 };
+
+// `--extrude`, shared by the volumes, the accumulated volumes and the wedges.
+template <class S>
+Knob<S> extrusion_knob(Extrusion S::*m) {
+  return choice_knob<S, Extrusion>("--extrude", m, {{"cpu", Extrusion::Cpu}, {"gs", Extrusion::Gs}},
+                                   "Shadow volume extrusion: cpu or gs (geometry shader)");
+}
+
+// The knobs of ShadowVolumeSettings (`counting` is the technique's: sv-zpass or sv-zfail).
+inline const KnobList<ShadowVolumeSettings>& shadow_volume_knobs() {
+  using S = ShadowVolumeSettings;
+  static const KnobList<S> k = {
+      extrusion_knob<S>(&S::extrusion),
+      choice_knob<S, VolumeFar>("--sv-far", &S::far, {{"infinite", VolumeFar::Infinite}, {"clamp", VolumeFar::DepthClamp}},
+                                "Volumes at infinity: infinite far plane or depth clamp"),
+      cull_casters_knob<S>(&S::cull_casters),
+  };
+  return k;
+}
+
+// The one CPU-or-GS switch of extruded geometry (shadow volumes, the wedges' umbra volumes): on
+// the CPU, `build(cpu)` fills `cpu` (cleared first) with one caster's triangles in the geometry
+// shader's order, drawn through `cpu_vs`; in the geometry stage, the caster's adjacency is drawn
+// through `vs` and `gs`. Both give the same triangles in the same order. An empty CPU build draws
+// nothing.
+template <class V, class Build, class CpuVS, class VS, class GS, class FS>
+DrawStats draw_extruded(Pipeline& p, Framebuffer& fb, const DrawState& st, Extrusion how, const DrawableObject& obj,
+                        std::vector<V>& cpu, Build&& build, const CpuVS& cpu_vs, const VS& vs, const GS& gs, const FS& fs) {
+  if (how == Extrusion::Gs) return p.draw(fb, st, obj.adjacency_view(), vs, gs, fs);
+  cpu.clear();
+  build(cpu);
+  if (cpu.empty()) return {};
+  MeshView<V> m;
+  m.vertices = cpu;
+  return p.draw(fb, st, m, cpu_vs, fs);
+}
 
 struct ShadowVolumeStats {
   std::uint64_t silhouette_edges = 0;
@@ -77,10 +115,8 @@ class ShadowVolumeTechnique {
   void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, std::span<const scene::Light> lights,
               const ShadowVolumeSettings& cfg, const FrameOptions& o, PassTimes& t);
 
-  // The building blocks, for tests and for accumulated shadows.
-  // Depth (and linear ambient colour into target 2 when present) of every object.
-  void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam);
-  // Clears the stencil and counts the volumes of `light` into it.
+  // The building block of accumulated shadows (the depth pre-pass is depth_prepass of
+  // frame_skeleton.h, Prepass::AmbientRadiance). Clears the stencil and counts the volumes of `light` into it.
   void stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
                        const CameraMatrices& cam, const ShadowVolumeSettings& cfg);
 
@@ -91,5 +127,8 @@ class ShadowVolumeTechnique {
   std::vector<glm::vec4> cpu_volume_;
   std::vector<std::uint8_t> cpu_front_cap_;
 };
+
+// The registry's `--algo sv-zpass` and `sv-zfail`: the scene light's volumes.
+TechniqueInfo shadow_volume_technique(VolumeCounting counting);
 
 }  // namespace penumbra::shadows
