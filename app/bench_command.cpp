@@ -2,7 +2,6 @@
 #include "app/bench_command.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <sstream>
 
@@ -40,12 +39,12 @@ BenchRow time_frames(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene&
   for (int f = -1; f < std::max(1, cfg.frames); ++f) {
     shadows::PassTimes t;
     FrameStats st;
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = shadows::Clock::now();
     {
       const draw_profile::Scope prof(draw_profile::kFrame);
       render_algorithm(p, fb, ps, sc, cfg.algo, fo, t, st);
     }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = shadows::ms_since(t0);
     if (f < 0) continue;  // warm-up: caches, allocations
     totals.push_back(ms);
     if (passes.empty()) {
@@ -78,7 +77,7 @@ BenchRow run_bench(const scene::Scene& sc, const BenchConfig& cfg) {
     const shadows::CameraMatrices cam = technique_camera(cfg.algo.algo, ps.camera, cfg.width, cfg.height);
     shadows::TraceOptions to;
     to.threads = cfg.threads;
-    row.error = truth_error(fb, gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.seed, to));
+    row.error = truth_error(fb, gt.visibility(fb, cam, light, cfg.truth_samples, cfg.algo.get_as<std::uint32_t>("--seed"), to));
   }
   return row;
 }
@@ -96,9 +95,10 @@ std::string to_json(const BenchRow& r) {
   j["max_ms"] = r.max_ms;
   for (const auto& [n, v] : r.pass_median_ms) j[n + "_median_ms"] = v;
   for (const auto& [k, v] : r.stats.values) j[k] = v;
-  if (r.config.algo.algo == "shadowmap" || r.config.algo.algo == "pcf" || r.config.algo.algo == "pcss") j["shadow_res"] = r.config.algo.shadow_res;
-  if (r.config.algo.algo == "pcf") j["pcf"] = r.config.algo.pcf;
-  if (r.config.algo.algo == "pcss") { j["blocker_grid"] = r.config.algo.blocker_grid; j["filter_grid"] = r.config.algo.filter_grid; }
+  const AlgoArgs& a = r.config.algo;
+  if (a.algo == "shadowmap" || a.algo == "pcf" || a.algo == "pcss") j["shadow_res"] = a.get_as<int>("--shadow-res");
+  if (a.algo == "pcf") j["pcf"] = a.get_as<int>("--pcf");
+  if (a.algo == "pcss") { j["blocker_grid"] = a.get_as<int>("--blocker-grid"); j["filter_grid"] = a.get_as<int>("--filter-grid"); }
   if (r.error) {
     j["mae"] = r.error->mae;
     j["rmse"] = r.error->rmse;
@@ -119,7 +119,8 @@ std::string to_csv(const BenchRow& r) {
   const AlgoArgs& a = r.config.algo;
   std::ostringstream o;
   o << a.algo << ',' << r.config.scene_name << ',' << r.config.width << 'x' << r.config.height << ',' << r.config.threads << ','
-    << a.shadow_res << ',' << a.pcf << ',' << a.blocker_grid << ',' << a.filter_grid << ',' << a.samples << ',' << a.extrude << ','
+    << a.text("--shadow-res") << ',' << a.text("--pcf") << ',' << a.text("--blocker-grid") << ',' << a.text("--filter-grid") << ','
+    << a.text("--samples") << ',' << a.text("--extrude") << ','
     << r.median_ms << ',' << r.min_ms << ',' << r.max_ms;
   if (r.error) o << ',' << r.error->mae << ',' << r.error->rmse << ',' << r.error->max_err << ',' << r.error->p99 << ','
                  << r.error->frac_over_005 << ',' << r.error->frac_over_001;

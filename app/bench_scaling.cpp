@@ -57,9 +57,9 @@ struct Side {
     shadows::PassTimes t;
     FrameStats st;
     const double c0 = process_cpu_ms();
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = shadows::Clock::now();
     render_algorithm(pipeline, fb, ps, sc, a, fo, t, st, state);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = shadows::ms_since(t0);
     const double cpu = process_cpu_ms() - c0;
     if (!timed) return;
     wall_ms.push_back(ms);
@@ -71,12 +71,6 @@ double sum(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return s;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 std::string first_word(const std::string& s) { return s.substr(0, s.find(' ')); }
@@ -101,7 +95,7 @@ ScalingResult run_scaling(const scene::Scene& sc, const ScalingOptions& o) {
     throw std::invalid_argument("bench --scaling: --threads must be at least 2 (the 1-thread side always runs; got " +
                                 std::to_string(o.threads) + ")");
   if (o.frames < 1) throw std::invalid_argument("bench --scaling: --frames must be at least 1");
-  const auto t_start = std::chrono::steady_clock::now();
+  const auto t_start = shadows::Clock::now();
   ScalingResult res;
   res.load_before = load_average();
   shadows::FrameOptions fo;
@@ -152,7 +146,7 @@ ScalingResult run_scaling(const scene::Scene& sc, const ScalingOptions& o) {
     res.rows.push_back(std::move(row));
   }
   res.load_after = load_average();
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  res.seconds = shadows::ms_since(t_start) / 1000.0;
   return res;
 }
 

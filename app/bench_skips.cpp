@@ -43,41 +43,41 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
       {"fast_no_shader", "depth-only shadow-map pass without fragment-stage calls", "pcf", {},
        [](P& p, A&) { p.fast_no_shader = false; }, "PipelineOptions::fast_no_shader = false"},
-      {"pcss_early_outs", "PCSS: no filter where its footprint is provably all lit / all blocked", "pcss", {}, [](P&, A& a) { a.no_early_out = true; },
+      {"pcss_early_outs", "PCSS: no filter where its footprint is provably all lit / all blocked", "pcss", {}, [](P&, A& a) { a.set("--no-early-out", true); },
        "--no-early-out"},
       {"light_facing_rejection", "no shadow lookup for fragments facing away from the light", "pcss", {},
-       [](P&, A& a) { a.no_light_facing_rejection = true; }, "--no-light-facing-rejection"},
+       [](P&, A& a) { a.set("--no-light-facing-rejection", true); }, "--no-light-facing-rejection"},
       {"light_facing_rejection", "no shadow lookup for fragments facing away from the light", "pcf", {},
-       [](P&, A& a) { a.no_light_facing_rejection = true; }, "--no-light-facing-rejection"},
+       [](P&, A& a) { a.set("--no-light-facing-rejection", true); }, "--no-light-facing-rejection"},
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "pcf", {},
-       [](P&, A& a) { a.no_touched_clears = true; }, "--no-touched-clears"},
+       [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears"},
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "sv-zfail", {},
-       [](P&, A& a) { a.no_touched_clears = true; }, "--no-touched-clears"},
+       [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears"},
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "wedges", {},
-       [](P&, A& a) { a.no_touched_clears = true; }, "--no-touched-clears"},
+       [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears"},
       {"wedge_plane_rejection", "wedges: no coverage for fragments outside the wedge planes", "wedges", {},
-       [](P&, A& a) { a.no_wedge_plane_rejection = true; }, "--no-wedge-plane-rejection"},
+       [](P&, A& a) { a.set("--no-wedge-plane-rejection", true); }, "--no-wedge-plane-rejection"},
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {"--samples", "4"},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf", {},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       // The same where it fires. The copies widen the casters' bounds around the light, which
       // would pick a cube map (never culled) for pcf: the frustum projection is asked for.
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling", "bunny-offscreen"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling",
+       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling",
        "bunny-offscreen"},
       // The map's casters are culled there, so whole tiles of the 2048^2 map stay untouched.
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.no_touched_clears = true; }, "--no-touched-clears",
+       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears",
        "bunny-offscreen"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
-       [](P&, A& a) { a.no_caster_culling = true; }, "--no-caster-culling", "bunny-offscreen"},
+       [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
   };
   return k;
 }
@@ -121,12 +121,6 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 std::string stats_text(const std::vector<std::pair<std::string, double>>& s, const char* sep) {
   std::string out;
   for (const auto& [k, v] : s) out += (out.empty() ? "" : sep) + k + "=" + fmt("%.0f", v);
@@ -136,7 +130,7 @@ std::string stats_text(const std::vector<std::pair<std::string, double>>& s, con
 }  // namespace
 
 SkipsResult run_skips(const SweepOptions& o) {
-  const auto t_start = std::chrono::steady_clock::now();
+  const auto t_start = shadows::Clock::now();
   SkipsResult res;
   res.load_before = load_average();
   const bool fixed = o.width > 0 && o.height > 0;
@@ -178,9 +172,9 @@ SkipsResult run_skips(const SweepOptions& o) {
       auto frame = [&](bool on, bool timed) {
         shadows::PassTimes t;
         FrameStats st;
-        const auto t0 = std::chrono::steady_clock::now();
+        const auto t0 = shadows::Clock::now();
         render_algorithm(on ? p_on : p_off, on ? fb_on : fb_off, ps, sc, on ? a_on : a_off, fo, t, st);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const double ms = shadows::ms_since(t0);
         if (timed) (on ? t_on : t_off).push_back(ms);
         (on ? row.stats_on : row.stats_off) = st.values;
       };
@@ -211,7 +205,7 @@ SkipsResult run_skips(const SweepOptions& o) {
     res.rows.push_back(std::move(row));
   }
   res.load_after = load_average();
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  res.seconds = shadows::ms_since(t_start) / 1000.0;
   return res;
 }
 

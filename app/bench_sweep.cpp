@@ -49,16 +49,27 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 
 std::string res_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-// Every knob of an algorithm at its default, spelled out, so that a knob sweep's default point
-// and the default-knob rows of the other blocks are one configuration.
+// The quality knobs of an algorithm at their defaults (the registry's), spelled out, so that a
+// knob sweep's default point and the default-knob rows of the other blocks are one configuration.
 std::vector<std::string> default_knobs(const std::string& algo) {
-  if (algo == "shadowmap") return {"--shadow-res", "2048"};
-  if (algo == "pcf") return {"--shadow-res", "2048", "--pcf", "3"};
-  if (algo == "pcss") return {"--shadow-res", "2048", "--blocker-grid", "6", "--filter-grid", "8"};
-  if (algo == "sv-zpass" || algo == "sv-zfail") return {"--extrude", "gs"};
-  if (algo == "accum") return {"--samples", "64"};
-  if (algo == "wedges") return {"--coverage", "exact", "--extrude", "gs", "--visibility-scale", "1"};
-  return {};
+  static const std::map<std::string, std::vector<std::string>> quality = {
+      {"shadowmap", {"--shadow-res"}},
+      {"pcf", {"--shadow-res", "--pcf"}},
+      {"pcss", {"--shadow-res", "--blocker-grid", "--filter-grid"}},
+      {"sv-zpass", {"--extrude"}},
+      {"sv-zfail", {"--extrude"}},
+      {"accum", {"--samples"}},
+      {"wedges", {"--coverage", "--extrude", "--visibility-scale"}},
+  };
+  const auto it = quality.find(algo);
+  if (it == quality.end()) return {};
+  const AlgoArgs defaults;
+  std::vector<std::string> knobs;
+  for (const std::string& flag : it->second) {
+    knobs.push_back(flag);
+    knobs.push_back(defaults.text(flag));
+  }
+  return knobs;
 }
 
 std::vector<std::string> with(std::vector<std::string> knobs, const std::string& flag, const std::string& value) {
@@ -235,7 +246,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
 }
 
 SweepResult run_sweep(const SweepOptions& o) {
-  const auto t_start = std::chrono::steady_clock::now();
+  const auto t_start = shadows::Clock::now();
   SweepResult res;
   res.load_before = load_average();
   const std::vector<SweepPoint> plan = sweep_plan(o);
@@ -296,16 +307,16 @@ SweepResult run_sweep(const SweepOptions& o) {
           std::uint64_t h = fnv1a(depth.data(), depth.size() * sizeof(float));
           h = fnv1a(&cam.view_projection, sizeof cam.view_projection, h);
           const std::string key = res_text(p.width, p.height) + "|" + std::to_string(truth_samples) + "|" +
-                                  std::to_string(cfg.algo.seed) + "|" + std::to_string(h);
+                                  std::to_string(cfg.algo.get_as<std::uint32_t>("--seed")) + "|" + std::to_string(h);
           auto it = truths.find(key);
           if (it == truths.end()) {
             if (!gt) gt = std::make_unique<shadows::GroundTruth>(*ps);
             const shadows::AreaLight light = shadows::area_light_from(ps->light, shadows::caster_bounds(*ps).centre());
             shadows::TraceOptions to;
             to.threads = 0;  // every core: the truth is not what is being timed
-            const auto t0 = std::chrono::steady_clock::now();
-            it = truths.emplace(key, gt->visibility(fb, cam, light, truth_samples, cfg.algo.seed, to)).first;
-            row.truth_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            const auto t0 = shadows::Clock::now();
+            it = truths.emplace(key, gt->visibility(fb, cam, light, truth_samples, cfg.algo.get_as<std::uint32_t>("--seed"), to)).first;
+            row.truth_ms = shadows::ms_since(t0);
             ++res.truths_traced;
           } else {
             ++res.truths_reused;
@@ -332,7 +343,7 @@ SweepResult run_sweep(const SweepOptions& o) {
     }
   }
   res.load_after = load_average();
-  res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  res.seconds = shadows::ms_since(t_start) / 1000.0;
   return res;
 }
 
@@ -353,12 +364,6 @@ std::string sweep_csv_row(const SweepRow& r) {
 }
 
 namespace {
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 std::string ms_text(double ms) { return ms >= 100 ? fmt("%.0f", ms) : ms >= 10 ? fmt("%.1f", ms) : fmt("%.2f", ms); }
 

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -79,6 +80,12 @@ std::string load_average() {
   std::string a, b, c;
   if (!(f >> a >> b >> c)) return "unknown";
   return a + " " + b + " " + c;
+}
+
+std::string fmt(const char* format, double v) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
 }
 
 }  // namespace penumbra::app

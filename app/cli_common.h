@@ -28,6 +28,9 @@ SizeWH parse_size(const std::string& s, const std::string& option);
 // half-written report on a full disk); creates the folder; throws naming the path.
 void write_text(const std::string& path, const std::string& text);
 
+// printf-style formatting of one number ("%.2f", "%g wedges"), for the reports' tables.
+std::string fmt(const char* format, double v);
+
 // The 1, 5 and 15 minute load averages of /proc/loadavg ("unknown" where there is none), for
 // the bench reports (read the ratios, not the absolute times, when the machine is loaded).
 std::string load_average();

@@ -35,11 +35,11 @@ double time_depth_only(const scene::Scene& sc, int width, int height, int thread
   st.raster.cull = CullMode::Back;
   std::vector<double> ms;
   for (int f = -1; f < std::max(1, frames); ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const auto t0 = shadows::Clock::now();
     fb.clear_depth(1.0f);
     for (const auto& obj : ps.objects)
       p.draw(fb, st, obj.view(), shaders::DepthVS{cam.view_projection * obj.model}, shaders::DepthOnlyFS{});
-    const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double t = shadows::ms_since(t0);
     if (f >= 0) ms.push_back(t);
   }
   return median_of(ms);

@@ -1,5 +1,6 @@
-// `penumbra render --algo ...`: the algorithm options of the command line and the one place
-// that turns them into a technique's settings and runs a frame (the bench uses it too).
+// `penumbra render --algo ...`: the algorithm options of the command line, generated from the
+// technique registry (shadows/technique.h), and the one place that runs a frame of the chosen
+// technique with them (the bench and the stress matrix use it too).
 #pragma once
 
 #include <memory>
@@ -12,53 +13,85 @@
 #include "pipeline/draw.h"
 #include "scene/scene.h"
 #include "shadows/frame.h"
+#include "shadows/technique.h"
 
 namespace penumbra::app {
 
-struct AlgoArgs {
-  std::string algo = "pcf";        // none|shadowmap|pcf|pcss|sv-zpass|sv-zfail|accum|wedges
-  int shadow_res = 2048;
-  int pcf = 3;
-  bool pcf_bilinear = false;
-  int blocker_grid = 6;
-  int filter_grid = 8;
-  bool poisson = false;
-  bool adaptive = false;
-  bool no_early_out = false;
-  float offset_factor = 1.5f;
-  float offset_units = 64.0f;
-  std::string shadow_projection = "auto";   // auto|frustum|cube
-  std::string extrude = "gs";               // cpu|gs
-  std::string sv_far = "infinite";          // infinite|clamp
-  int samples = 64;                         // accum
-  std::string accum_source = "volumes";     // volumes|maps
-  std::string coverage = "exact";           // wedges: exact|lut
-  float visibility_scale = 1.0f;            // wedges: visibility buffer / frame, (0, 1]
-  bool no_wedge_plane_rejection = false;    // wedges: disable the wedge-plane skip (same image)
-  bool no_light_facing_rejection = false;  // shadow maps: look up the map for fragments facing away from the light too (same image)
-  bool no_touched_clears = false;          // every algorithm: full clears rewrite every tile (same image)
-  bool no_caster_culling = false;          // sv-*, accum, shadow maps, wedges: draw every caster (same image)
-  std::uint32_t seed = 1;
+struct AlgoArgs;
+
+// A typed view of one knob of an AlgoArgs, for callers that set or read a knob by name
+// (`a.shadow_res = 512`): reading gives the value given or else the registry's default. It holds
+// no value of its own: the knob lives in AlgoArgs::knobs like every other.
+template <class T>
+class KnobView {
+ public:
+  KnobView(AlgoArgs* owner, const char* flag) : owner_(owner), flag_(flag) {}
+  KnobView(const KnobView&) = delete;
+  KnobView& operator=(const KnobView&) = delete;
+  KnobView& operator=(const T& v);
+  operator T() const;
+  friend bool operator==(const KnobView& a, const T& b) { return T(a) == b; }
+  friend bool operator==(const KnobView& a, const char* b) requires std::is_same_v<T, std::string> { return T(a) == b; }
+
+ private:
+  AlgoArgs* owner_;
+  const char* flag_;
 };
 
-// Algorithm names `--algo` accepts.
-const std::vector<std::string>& algorithm_names();
+struct AlgoArgs {
+  std::string algo = "pcf";        // a technique's name (shadows::techniques())
+  shadows::KnobValues knobs;       // the knobs given, by flag; the others keep their defaults
 
+  // The knob given for `flag`, or its default (throws std::invalid_argument for an unknown flag).
+  shadows::KnobValue get(const std::string& flag) const;
+  template <class T>
+  T get_as(const std::string& flag) const { return std::get<T>(get(flag)); }
+  // The value as the command line spells it ("" for a switch that is off, as for one that is on).
+  std::string text(const std::string& flag) const { return shadows::knob_text(get(flag)); }
+  // Sets a knob, checked against its descriptor (std::invalid_argument on an unknown flag, a
+  // value of the wrong kind or out of range).
+  void set(const std::string& flag, shadows::KnobValue v);
+
+  KnobView<int> shadow_res{this, "--shadow-res"};
+  KnobView<int> samples{this, "--samples"};
+  KnobView<std::string> extrude{this, "--extrude"};
+  KnobView<bool> no_touched_clears{this, "--no-touched-clears"};
+
+  AlgoArgs() = default;
+  AlgoArgs(const AlgoArgs& o) : algo(o.algo), knobs(o.knobs) {}
+  AlgoArgs& operator=(const AlgoArgs& o) {
+    algo = o.algo;
+    knobs = o.knobs;
+    return *this;
+  }
+};
+
+template <class T>
+KnobView<T>& KnobView<T>::operator=(const T& v) {
+  owner_->set(flag_, shadows::KnobValue(v));
+  return *this;
+}
+template <class T>
+KnobView<T>::operator T() const {
+  return owner_->get_as<T>(flag_);
+}
+
+// Algorithm names `--algo` accepts: the registry's, in its order.
+std::vector<std::string> algorithm_names();
+
+// `--algo` and every technique's knobs, with the help, range and default of their descriptors.
 void add_algo_options(CLI::App* cmd, AlgoArgs& a);
 
-// The algorithm options of `--algo algo` followed by `knobs` (e.g. {"--pcf", "5"}), parsed as
-// the command line would; throws std::invalid_argument starting with `context` on a bad knob.
+// The algorithm options of `--algo algo` followed by `knobs` (e.g. {"--pcf", "5"}), read as the
+// command line reads them; throws std::invalid_argument starting with `context` on a bad knob.
 AlgoArgs parse_algo_args(const std::string& algo, const std::vector<std::string>& knobs, const std::string& context);
 
-// Statistics beyond the pass times (silhouette edges, volume triangles, ...), as JSON keys.
-struct FrameStats {
-  std::vector<std::pair<std::string, double>> values;
-};
+using FrameStats = shadows::FrameStats;
 
 // What the techniques keep from frame to frame (shadow-map framebuffers and textures, volume
-// and wedge buffers), each made on its first use. A caller that renders the same algorithm
-// through two pipelines side by side (the thread-scaling bench) gives each its own, so neither
-// side reuses, or is slowed by, the other's buffers.
+// and wedge buffers): one instance per technique, each made on its first use. A caller that
+// renders the same algorithm through two pipelines side by side (the thread-scaling bench)
+// gives each its own, so neither side reuses, or is slowed by, the other's buffers.
 class TechniqueState {
  public:
   TechniqueState();
@@ -72,10 +105,11 @@ class TechniqueState {
   std::unique_ptr<Impl> impl_;
 };
 
-// Renders one frame of `algo` into fb (made by shadows::make_frame_buffer). Every technique
-// reads the prepared scene only (its camera and light carry the floating origin of
-// shadows::prepare); `sc`, the scene ps was prepared from, is kept for callers' symmetry.
-// Without `state` the calling thread's own TechniqueState is used.
+// Renders one frame of `a.algo` into fb (made by shadows::make_frame_buffer): the technique is
+// configured with a's knobs, prepared for ps and rendered. Every technique reads the prepared
+// scene only (its camera and light carry the floating origin of shadows::prepare); `sc`, the
+// scene ps was prepared from, is kept for callers' symmetry. Without `state` the calling
+// thread's own TechniqueState is used.
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                       const AlgoArgs& a, const shadows::FrameOptions& o, shadows::PassTimes& t, FrameStats& stats);
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,

@@ -1,4 +1,5 @@
 // `penumbra stress`: the invariants at every matrix point, the studies and the report.
+#include "app/cli_common.h"
 #include "app/stress_command.h"
 
 #include <algorithm>
@@ -40,14 +41,8 @@ std::size_t StressReport::failures() const {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
-std::string fmt(const char* f, double v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+using shadows::Clock;
+using shadows::ms_since;
 
 // Aborts the process when one (point, algorithm) runs past its limit: a hang is a failure that
 // must not stall CI. It names the point.
@@ -150,9 +145,9 @@ std::string first_difference(const Snapshot& a, const Snapshot& b) {
 AlgoArgs args_for(const StressPoint& pt, const std::string& algo) {
   AlgoArgs a;
   a.algo = algo;
-  a.shadow_res = pt.shadow_res;
-  a.samples = pt.samples;
-  a.sv_far = pt.sv_far;
+  a.set("--shadow-res", pt.shadow_res);
+  a.set("--samples", pt.samples);
+  a.set("--sv-far", pt.sv_far);
   return a;
 }
 
@@ -175,11 +170,15 @@ Rendered render(const StressPoint& pt, const shadows::PreparedScene& ps, const A
   return r;
 }
 
-bool is_exact(const std::string& algo) { return algo == "sv-zpass" || algo == "sv-zfail"; }
-bool is_soft(const std::string& algo) { return algo == "pcss" || algo == "accum" || algo == "wedges"; }
-bool has_extrusion(const std::string& algo) {
-  return algo == "sv-zpass" || algo == "sv-zfail" || algo == "accum" || algo == "wedges";
+// The registry's traits of an algorithm.
+const shadows::TechniqueTraits& traits(const std::string& algo) {
+  const shadows::TechniqueInfo* t = shadows::find_technique(algo);
+  if (!t) throw std::invalid_argument("stress: unknown algorithm '" + algo + "'");
+  return t->traits;
 }
+bool is_exact(const std::string& algo) { return traits(algo).exact; }
+bool is_soft(const std::string& algo) { return traits(algo).soft; }
+bool has_extrusion(const std::string& algo) { return traits(algo).extrusion; }
 
 // Möller-Trumbore in double: does the segment o + t d, t in (0, tmax), cross triangle abc?
 bool segment_hits(const glm::dvec3& o, const glm::dvec3& d, double tmax, const glm::dvec3& a, const glm::dvec3& b,
@@ -333,7 +332,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
   // CPU = GS extrusion
   if (has_extrusion(algo)) {
     AlgoArgs c = a;
-    c.extrude = a.extrude == "gs" ? "cpu" : "gs";
+    c.set("--extrude", std::string(a.text("--extrude") == "gs" ? "cpu" : "gs"));
     const std::string d = first_difference(s, snapshot(render(pt, ps, c, threads).fb));
     if (!d.empty()) res.failures.push_back("cpu=gs: extrusions differ in " + d);
   }
@@ -547,8 +546,8 @@ StressTable acne_study(bool quick, int threads) {
       const shadows::PreparedScene ps = shadows::prepare(pt.scene);
       for (const auto& [f, u] : biases) {
         AlgoArgs a = args_for(pt, "shadowmap");
-        a.offset_factor = f;
-        a.offset_units = u;
+        a.set("--offset-factor", f);
+        a.set("--offset-units", u);
         const Rendered r = render(pt, ps, a, threads);
         const TruthResult tr = compare_truth(pt, ps, r.fb, "shadowmap", threads);
         t.rows.push_back({fmt("%g", sc), fmt("%g", e), fmt("%g", f), fmt("%g", u),

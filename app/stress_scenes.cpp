@@ -8,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "app/cli_common.h"
 #include "app/stress_command.h"
 #include "scene/builtin.h"
 #include "scene/procedural.h"
@@ -103,12 +104,6 @@ scene::Mesh make_prism(glm::vec3 a, glm::vec3 b, float r) {
     m.indices.insert(m.indices.end(), {k, k1, 3 + k1, k, 3 + k1, 3 + k});
   }
   return m;
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
 }
 
 }  // namespace
