@@ -111,7 +111,8 @@ const std::deque<TechniqueInfo>& techniques();
 // The technique named `name`, or nullptr.
 const TechniqueInfo* find_technique(const std::string& name);
 // Adds a technique (a test's, a user's); throws std::invalid_argument if the name is taken.
-// Returns true, so that `static const bool r = register_technique(...)` registers at load time.
+// Returns true, so that `static const bool r = register_technique(...)` registers at load time;
+// register before any thread renders (the registry is not locked).
 bool register_technique(TechniqueInfo info);
 
 // `--algo none`: the frame without shadows (render_unshadowed).
