@@ -115,9 +115,10 @@ std::string SweepPoint::key() const {
 
 std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   std::vector<std::string> algos = o.algorithms.empty() ? algorithm_names() : o.algorithms;
+  const std::vector<std::string> names = algorithm_names();   // by value: one vector, one pair of iterators
   for (const std::string& a : algos)
-    if (std::find(algorithm_names().begin(), algorithm_names().end(), a) == algorithm_names().end())
-      throw std::invalid_argument("sweep: unknown algorithm '" + a + "' (choose from " + join(algorithm_names(), ", ") + ")");
+    if (std::find(names.begin(), names.end(), a) == names.end())
+      throw std::invalid_argument("sweep: unknown algorithm '" + a + "' (choose from " + join(names, ", ") + ")");
   auto has = [&](const std::string& a) { return std::find(algos.begin(), algos.end(), a) != algos.end(); };
   for (const std::string& b : o.blocks)
     if (std::find(sweep_blocks().begin(), sweep_blocks().end(), b) == sweep_blocks().end())
@@ -575,10 +576,10 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
       p.x_label = tris ? "triangles in the scene" : "pixels";
       p.y_label = "median frame time (ms)";
       const auto algos = algos_in(rows);
+      const std::vector<std::string> names = algorithm_names();
       double anchor_x = 0, anchor_y = 0, min_x = 0;
       for (std::size_t k = 0; k < algos.size(); ++k) {
-        std::size_t ci = static_cast<std::size_t>(std::find(algorithm_names().begin(), algorithm_names().end(), algos[k]) -
-                                                  algorithm_names().begin());
+        std::size_t ci = static_cast<std::size_t>(std::find(names.begin(), names.end(), algos[k]) - names.begin());
         plot::Series s;
         s.color = plot::palette(ci);
         s.marker = plot::marker_for(ci);

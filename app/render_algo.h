@@ -76,7 +76,8 @@ KnobView<T>::operator T() const {
   return owner_->get_as<T>(flag_);
 }
 
-// Algorithm names `--algo` accepts: the registry's, in its order.
+// Algorithm names `--algo` accepts: the registry's, in its order (a new vector each call: keep one
+// before taking iterators).
 std::vector<std::string> algorithm_names();
 
 // `--algo` and every technique's knobs, with the help, range and default of their descriptors.

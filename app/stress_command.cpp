@@ -486,8 +486,9 @@ StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& p
 
 std::vector<std::string> selected_algos(const StressOptions& o) {
   if (o.algos.empty()) return algorithm_names();
+  const std::vector<std::string> names = algorithm_names();   // by value: one vector, one pair of iterators
   for (const auto& a : o.algos)
-    if (std::find(algorithm_names().begin(), algorithm_names().end(), a) == algorithm_names().end())
+    if (std::find(names.begin(), names.end(), a) == names.end())
       throw std::invalid_argument("stress: unknown algorithm '" + a + "'");
   return o.algos;
 }
