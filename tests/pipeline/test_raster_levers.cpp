@@ -141,31 +141,56 @@ Result render_color(const PipelineOptions& opt, const std::vector<Vtx>& tris) {
   return r;
 }
 
-// One depth-only draw with the given depth state, depth clamp and a scissor that cuts
-// blocks at odd pixels; the target's width (203) is not a multiple of 8, so blocks at the
-// right edge take the per-lane tail instead of the 8-lane row.
-Result render_depth_state(const PipelineOptions& opt, const std::vector<Vtx>& tris, CompareFunc func, bool write,
-                          bool clamp) {
+// One draw without shader work over a depth ramp and a stencil pattern, with `st`'s tests and
+// depth clamp, and a scissor that cuts blocks at odd pixels; the target's width (203) is not a
+// multiple of 8, so blocks at the right edge take the per-lane tail instead of the 8-lane row.
+Result render_over_ramps(const PipelineOptions& opt, const std::vector<Vtx>& tris, DrawState st) {
   Result r{Framebuffer(203, 157), {}};
   PipelineOptions o = opt;
   o.skip_null_draws = false;   // without depth writes the draw writes nothing, but still counts
-  // A ramp, so every compare function meets both outcomes.
+  // Ramps, so every compare function meets both outcomes (stencil 0 and 255 included).
   for (int y = 0; y < 157; ++y)
-    for (int x = 0; x < 203; ++x) r.fb.depth_data()[static_cast<std::size_t>(y) * 203 + x] = static_cast<float>((x * 7 + y * 3) % 101) / 100.0f;
+    for (int x = 0; x < 203; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * 203 + x;
+      r.fb.depth_data()[i] = static_cast<float>((x * 7 + y * 3) % 101) / 100.0f;
+      r.fb.stencil_data()[i] = static_cast<std::uint8_t>((x * 37 + y * 11) % 256);
+    }
   Pipeline p(o);
   MeshView<Vtx> mesh;
   mesh.vertices = tris;
-  DrawState st;
-  st.depth.test = true;
-  st.depth.func = func;
-  st.depth.write = write;
   st.color_mask[0] = ColorMask{0};
-  st.raster.depth_clamp = clamp;
-  if (clamp) { st.viewport.near = 0.2f; st.viewport.far = 0.7f; }
+  if (st.raster.depth_clamp) { st.viewport.near = 0.2f; st.viewport.far = 0.7f; }
   st.raster.scissor_test = true;
   st.raster.scissor = Rect{5, 3, 190, 151};
   r.stats = p.draw(r.fb, st, mesh, PassVS{}, NoShaderFS{});
   return r;
+}
+
+// One depth-only draw with the given depth state and depth clamp.
+Result render_depth_state(const PipelineOptions& opt, const std::vector<Vtx>& tris, CompareFunc func, bool write,
+                          bool clamp) {
+  DrawState st;
+  st.depth.test = true;
+  st.depth.func = func;
+  st.depth.write = write;
+  st.raster.depth_clamp = clamp;
+  return render_over_ramps(opt, tris, st);
+}
+
+// One two-sided stencil draw with the given face states, depth state and clamp: the 8-lane
+// stencil rows, the per-lane tail and the int64 path all meet the same draw.
+Result render_stencil_state(const PipelineOptions& opt, const std::vector<Vtx>& tris, const StencilFaceState& front,
+                            const StencilFaceState& back, bool depth_test, CompareFunc depth_func, bool depth_write,
+                            bool clamp) {
+  DrawState st;
+  st.depth.test = depth_test;
+  st.depth.func = depth_func;
+  st.depth.write = depth_write;
+  st.stencil.test = true;
+  st.stencil.front = front;
+  st.stencil.back = back;
+  st.raster.depth_clamp = clamp;
+  return render_over_ramps(opt, tris, st);
 }
 
 }  // namespace
@@ -330,45 +355,6 @@ TEST(RasterLevers, RowDepthTestEqualsPerFragmentTestForEveryCompareFunc) {
         expect_same_counts(r.stats, ref.stats);
       }
 }
-
-namespace {
-
-// One two-sided stencil draw (no shader work) over a depth ramp and a stencil pattern, with
-// the given face states, depth state and clamp; the scissor cuts blocks at odd pixels and the
-// target's width (203) leaves a tail at the right edge, so the 8-lane stencil rows, the
-// per-lane tail and the int64 path all meet the same draw.
-Result render_stencil_state(const PipelineOptions& opt, const std::vector<Vtx>& tris, const StencilFaceState& front,
-                            const StencilFaceState& back, bool depth_test, CompareFunc depth_func, bool depth_write,
-                            bool clamp) {
-  Result r{Framebuffer(203, 157), {}};
-  PipelineOptions o = opt;
-  o.skip_null_draws = false;
-  for (int y = 0; y < 157; ++y)
-    for (int x = 0; x < 203; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * 203 + x;
-      r.fb.depth_data()[i] = static_cast<float>((x * 7 + y * 3) % 101) / 100.0f;
-      r.fb.stencil_data()[i] = static_cast<std::uint8_t>((x * 37 + y * 11) % 256);   // 0 and 255 included
-    }
-  Pipeline p(o);
-  MeshView<Vtx> mesh;
-  mesh.vertices = tris;
-  DrawState st;
-  st.depth.test = depth_test;
-  st.depth.func = depth_func;
-  st.depth.write = depth_write;
-  st.color_mask[0] = ColorMask{0};
-  st.stencil.test = true;
-  st.stencil.front = front;
-  st.stencil.back = back;
-  st.raster.depth_clamp = clamp;
-  if (clamp) { st.viewport.near = 0.2f; st.viewport.far = 0.7f; }
-  st.raster.scissor_test = true;
-  st.raster.scissor = Rect{5, 3, 190, 151};
-  r.stats = p.draw(r.fb, st, mesh, PassVS{}, NoShaderFS{});
-  return r;
-}
-
-}  // namespace
 
 // The 8-lane stencil rows of the no-shader path (NoShaderTarget::row8_stencil) against the
 // per-fragment depth_stencil_test: every stencil compare function, every op in each of the
