@@ -5,6 +5,7 @@
 #include "scene/builtin.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_map.h"
+#include "testing/golden.h"
 #include "testing/probe.h"
 
 using namespace penumbra;
@@ -62,4 +63,6 @@ TEST(BoxesShadow, PcfSoftensOnlyTheShadowEdge) {
     const glm::vec4 h = hard.fb.color(1).load(hard.pixel_of(p).x, hard.pixel_of(p).y);
     EXPECT_TRUE(testkit::probe_color(pcf.fb, pcf.pixel_of(p), h, glm::vec4(1e-6f), 1)) << p.x << " " << p.z;
   }
+  // And the shaded picture with its soft-edged shadow, byte for byte.
+  EXPECT_TRUE(testkit::matches_golden("boxes/pcf", pcf.fb.color(0)));
 }
