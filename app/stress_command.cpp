@@ -685,7 +685,6 @@ bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p) {
     for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
       glm::vec3 w[3];
       for (int k = 0; k < 3; ++k) w[k] = glm::vec3(o.transform * glm::vec4(m.positions[m.indices[i + static_cast<std::size_t>(k)]], 1.0f));
-      if (!shaders::faces_light(w[0], w[1], w[2], lh)) continue;
       if (segment_hits(p, d, tmax, glm::dvec3(w[0]), glm::dvec3(w[1]), glm::dvec3(w[2]))) return true;
     }
   }

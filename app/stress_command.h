@@ -103,7 +103,9 @@ std::string stress_json(const StressReport& r);
 
 // Geometry helpers, public for the tests.
 // True when the segment from p towards the light (to the light position, or to infinity for a
-// directional light) crosses a light-facing triangle of a caster: p lies in a shadow volume.
+// directional light) crosses a triangle of a caster: p lies in a shadow volume. (On a closed
+// caster such a segment always crosses a light-facing triangle; open casters extrude both
+// sides, DrawableObject::two_sided, so any triangle bounds a volume.)
 bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p);
 
 }  // namespace penumbra::app

@@ -96,4 +96,33 @@ Adjacency build_adjacency(std::span<const std::uint32_t> tri) {
   return out;
 }
 
+EdgeList build_edge_list(std::span<const std::uint32_t> tri) {
+  if (tri.size() % 3 != 0) throw std::invalid_argument("build_edge_list: index count is not a multiple of 3");
+  if (tri.size() >= 0x7FFFFFFFull) throw std::length_error("build_edge_list: 2^31 or more half-edges");
+  struct Use {
+    std::uint32_t lo, hi, code;
+    bool operator<(const Use& o) const { return lo != o.lo ? lo < o.lo : hi != o.hi ? hi < o.hi : code < o.code; }
+  };
+  std::vector<Use> all;
+  all.reserve(tri.size());
+  for (std::size_t t = 0; t * 3 < tri.size(); ++t)
+    for (std::size_t e = 0; e < 3; ++e) {
+      const std::uint32_t a = tri[t * 3 + e], b = tri[t * 3 + (e + 1) % 3];
+      if (a == b) continue;
+      all.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(2 * t + (a > b ? 1 : 0))});
+    }
+  std::sort(all.begin(), all.end());
+  EdgeList out;
+  out.uses.reserve(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (i == 0 || all[i].lo != all[i - 1].lo || all[i].hi != all[i - 1].hi) {
+      if (i > 0) out.first_use.push_back(static_cast<std::uint32_t>(out.uses.size()));
+      out.ends.insert(out.ends.end(), {all[i].lo, all[i].hi});
+    }
+    out.uses.push_back(all[i].code);
+  }
+  if (!all.empty()) out.first_use.push_back(static_cast<std::uint32_t>(out.uses.size()));
+  return out;
+}
+
 }  // namespace penumbra::scene

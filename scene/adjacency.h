@@ -32,6 +32,10 @@ namespace penumbra::scene {
 //    emitting side quads from light-facing triangles only).
 //  - No sentinel index: every index stays a valid vertex, so the pipeline's vertex fetch and
 //    clipping need no special case. is_open_edge() detects the marker where a technique wants to.
+//  - The light-facing part alone misses the shadow of an open surface turned away from the
+//    light; shadows::prepare therefore appends each triangle of an open caster reversed (with
+//    reversed neighbours, the marker included), and the two sheets meet at the open edges
+//    (DrawableObject::two_sided in shadows/frame.h).
 // Degenerate triangles (two equal indices) should be removed first (prepare_mesh does); if one is
 // given, its collapsed edge is left unpaired and it pairs on its other edges like any triangle.
 struct EdgeStats {
@@ -56,6 +60,22 @@ struct Adjacency {
 // (a counting sort of the half-edges by vertex; O(n log n) at worst);
 // deterministic (no hash-order dependence).
 Adjacency build_adjacency(std::span<const std::uint32_t> triangles);
+
+// The undirected edges of a triangle list and the triangles that use each, for silhouette
+// extraction from an edge list (report 2.3, the CPU path: "find the silhouette edges, extrude
+// them"). Built independently of build_adjacency (a sort of the undirected edges, no pairing),
+// so a volume built from it cross-checks the geometry shader's construction from adjacency.
+// Edge k joins ends[2k] < ends[2k+1]; its uses are uses[first_use[k] .. first_use[k+1]), each
+// 2 * triangle + 1 if the triangle runs the edge from the larger end to the smaller, else
+// 2 * triangle. Edges come in increasing (ends) order, uses in increasing triangle order.
+// A degenerate triangle's collapsed edge is no edge.
+struct EdgeList {
+  std::vector<std::uint32_t> ends;
+  std::vector<std::uint32_t> first_use{0};
+  std::vector<std::uint32_t> uses;
+  std::size_t size() const { return ends.size() / 2; }
+};
+EdgeList build_edge_list(std::span<const std::uint32_t> triangles);
 
 // True when edge `e` (0: v0-v1, 1: v1-v2, 2: v2-v0) of the 6-index primitive `a` carries the
 // boundary marker. Note that a genuine neighbour with the same far vertex as the triangle's own

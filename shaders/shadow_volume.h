@@ -61,30 +61,59 @@ inline glm::vec4 volume_clip(const glm::mat4& view_projection, const glm::vec4& 
   return c;
 }
 
-// A triangle faces the light when its (counter-clockwise) normal points toward the light;
-// exactly zero (degenerate, or the light in its plane) counts as not facing (scene/prepare.h).
+// How much a triangle faces the light: the dot of its (counter-clockwise) normal with the
+// direction to the light, > 0 facing it. The value depends on the triangle only, not on which
+// corner it is given from: the corners are rotated so the lexicographically smallest comes
+// first. A silhouette test reads a triangle's facing twice, once for itself and once as a
+// neighbour seen from the far side of an edge (given from another corner), and both readings
+// must agree or a grazing triangle's edge extrudes once or three times and the volume cracks.
+// Reversing the corners negates the value exactly (the cross product's operands swap).
+inline bool lex_less(const glm::vec3& p, const glm::vec3& q) {
+  return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z < q.z;
+}
+inline float light_facing(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec4& light) {
+  const glm::vec3* p[3] = {&a, &b, &c};
+  int k = lex_less(b, a) ? 1 : 0;
+  if (lex_less(c, *p[k])) k = 2;
+  const glm::vec3& o = *p[k];
+  const glm::vec3 n = glm::cross(*p[(k + 1) % 3] - o, *p[(k + 2) % 3] - o);
+  const glm::vec3 to_light = glm::vec3(light) - o * light.w;
+  return glm::dot(n, to_light);
+}
+
+// A triangle faces the light when light_facing > 0; exactly zero (degenerate, or the light in
+// its plane) counts as not facing (scene/prepare.h).
 inline bool faces_light(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec4& light) {
-  const glm::vec3 n = glm::cross(b - a, c - a);
-  const glm::vec3 to_light = glm::vec3(light) - a * light.w;
-  return glm::dot(n, to_light) > 0.0f;
+  return light_facing(a, b, c, light) > 0.0f;
 }
 
 inline glm::vec4 extrude_to_infinity(const glm::vec3& p, const glm::vec4& light) {
   return glm::vec4(p * light.w - glm::vec3(light), 0.0f);
 }
 
+// Which caps a volume gets. Z-fail needs both. Z-pass needs none on a closed caster, whose
+// visible surface hides its front cap anyway; a two-sided caster (DrawableObject::two_sided)
+// needs its front caps in z-pass too, because the side of it that faces the light may be the
+// side the lit pass culls, so nothing else stops a view ray entering the volume through it.
+// Back caps lie at infinity, behind every finite receiver, and never count in z-pass.
+enum class Caps : std::uint8_t { None = 0, Front = 1, Both = 3 };
+inline bool has_front_cap(Caps c) { return (static_cast<unsigned>(c) & 1u) != 0; }
+inline bool has_back_cap(Caps c) { return (static_cast<unsigned>(c) & 2u) != 0; }
+
 // The volume geometry of one triangle with adjacency (world positions in the 6-index order
 // (v0, a01, v1, a12, v2, a20)), as triangle strips handed to `strip(first, count)` through
-// `emit(vertex, front_cap)`: nothing unless the triangle faces the light; else the front cap (with caps),
+// `emit(vertex, front_cap)`: nothing unless the triangle faces the light; else the front cap (if asked),
 // one quad per silhouette edge (report listing 4.3: e0, e0 at infinity, e1, e1 at infinity),
-// and the back cap: the triangle at infinity, reversed so it faces out of the volume. Open
+// and the back cap (if asked): the triangle at infinity, reversed so it faces out of the volume. Open
 // edges carry the triangle's own opposite vertex (scene/adjacency.h), so their "neighbour"
-// faces away and they always extrude: the volume of an open caster stays closed.
+// faces away and they always extrude: the volume of an open caster stays closed. An open
+// caster's adjacency also holds every triangle reversed (DrawableObject::two_sided), so the
+// side facing the light extrudes whichever side that is.
 // Returns the number of silhouette edges.
 template <class Emit, class End>
-int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, bool caps, Emit&& emit, End&& end) {
+int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, Caps caps, Emit&& emit, End&& end) {
   if (!faces_light(w[0], w[2], w[4], light)) return 0;
-  if (caps) {
+  if (has_front_cap(caps)) {
     emit(glm::vec4(w[0], 1.0f), true); emit(glm::vec4(w[2], 1.0f), true); emit(glm::vec4(w[4], 1.0f), true);
     end();
   }
@@ -99,7 +128,7 @@ int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, bo
     emit(glm::vec4(e1, 1.0f), false); emit(extrude_to_infinity(e1, light), false);
     end();
   }
-  if (caps) {
+  if (has_back_cap(caps)) {
     emit(extrude_to_infinity(w[0], light), false); emit(extrude_to_infinity(w[4], light), false);
     emit(extrude_to_infinity(w[2], light), false);
     end();
@@ -115,7 +144,7 @@ struct ShadowVolumeGS {
 
   glm::mat4 view_projection{1.0f};
   glm::vec4 light{0.0f, 10.0f, 0.0f, 1.0f};
-  bool caps = true;                         // z-fail needs them, z-pass does not
+  Caps caps = Caps::Both;                   // z-fail needs both; see Caps
 
   void operator()(std::span<const VolumeVaryings, 6> in, Emitter<VolumeVaryings>& out) const {
     std::array<glm::vec3, 6> w;

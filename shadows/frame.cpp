@@ -76,6 +76,21 @@ PreparedScene prepare(const scene::Scene& s) {
       const scene::PreparedMesh pm = scene::prepare_mesh(o.mesh);
       d.adjacency = scene::adjacency_in_mesh_vertices(pm, o.mesh);
       d.closed = pm.edges.closed();
+      const std::size_t n = d.adjacency.size() / 6;
+      d.caster_triangles.resize(3 * n);
+      for (std::size_t t = 0; t < n; ++t)
+        for (std::size_t k = 0; k < 3; ++k) d.caster_triangles[3 * t + k] = d.adjacency[6 * t + 2 * k];
+      d.edges = scene::build_edge_list(pm.triangles);
+      for (auto& v : d.edges.ends) v = pm.first[v];
+      d.two_sided = pm.edges.open_slots > 0;
+      if (d.two_sided) {
+        d.adjacency.reserve(12 * n);
+        for (std::size_t t = 0; t < n; ++t) {
+          const std::uint32_t* a = d.adjacency.data() + 6 * t;
+          const std::uint32_t r[6] = {a[0], a[5], a[4], a[3], a[2], a[1]};
+          d.adjacency.insert(d.adjacency.end(), r, r + 6);
+        }
+      }
       d.silhouette_candidates = d.adjacency.size() / 6;
     }
     p.objects.push_back(std::move(d));

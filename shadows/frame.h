@@ -11,6 +11,7 @@
 #include <glm/vec3.hpp>
 
 #include "pipeline/draw.h"
+#include "scene/adjacency.h"
 #include "scene/scene.h"
 #include "shaders/basic.h"
 
@@ -29,6 +30,19 @@ struct DrawableObject {
   std::vector<std::uint32_t> adjacency;
   bool closed = false;
   std::size_t silhouette_candidates = 0;  // triangles in `adjacency`
+  // An open caster (some edge without a partner of opposite direction: a boundary, a
+  // non-manifold surplus or a misoriented pair) bounds its shadow with both of its sides:
+  // `adjacency` then holds every triangle a second time, reversed, with the reversed
+  // neighbours ((v0, a01, v1, a12, v2, a20) -> (v0, a20, v2, a12, v1, a01)). The open edges
+  // join the two sheets, which makes the caster a closed two-sheet surface: whichever side faces
+  // the light extrudes, so a card facing away casts its shadow. Closed casters are not doubled.
+  bool two_sided = false;
+  // The caster's triangles as given (3 mesh vertex indices each, the corners of `adjacency`'s
+  // first half) and their undirected edges (scene::build_edge_list over the welded triangles,
+  // each end then named by the first mesh vertex at its position; a use's low bit still means
+  // "runs from the second end to the first"): what the CPU silhouette path reads.
+  std::vector<std::uint32_t> caster_triangles;
+  scene::EdgeList edges;
 
   MeshView<shaders::MeshVertex> adjacency_view() const {
     MeshView<shaders::MeshVertex> m;

@@ -291,8 +291,9 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
       box_lo_ = glm::min(box_lo_, extents.back().lo);
       box_hi_ = glm::max(box_hi_, extents.back().hi);
     }
+    // Z-pass draws no caps, which a two-sided caster needs (shaders::Caps): count those z-fail.
     if (obj.casts_shadow && !obj.adjacency.empty())
-      zpass = zpass && eye_outside_volumes(extents.back(), light.centre, s.camera.eye, eye_margin_);
+      zpass = zpass && !obj.two_sided && eye_outside_volumes(extents.back(), light.centre, s.camera.eye, eye_margin_);
   }
   stats_.umbra_zpass = zpass;
   // The box of every receiver, grown to hold the eye and its near plane (z-pass crossings lie

@@ -1,6 +1,7 @@
 // Stencil shadow volume passes.
 #include "shadows/shadow_volume.h"
 
+#include <cstdlib>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -77,28 +78,96 @@ CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int h
   return m;
 }
 
-std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out,
-                               std::vector<std::uint8_t>* front_cap) {
-  std::size_t edges = 0;
-  std::array<glm::vec4, 4> strip;
+namespace {
+// Splits the strips of `emit`/`end` calls into triangles as the pipeline does for a geometry
+// shader (geometry.h), recording the front-cap flag per triangle.
+struct StripSink {
+  std::vector<glm::vec4>& out;
+  std::vector<std::uint8_t>* front_cap;
+  std::array<glm::vec4, 4> strip{};
   int n = 0;
   bool cap = false;
-  auto emit = [&](const glm::vec4& v, bool is_front_cap) { strip[static_cast<std::size_t>(n++)] = v; cap = is_front_cap; };
-  auto end = [&] {
-    // Strip decomposition as the pipeline does it for a geometry shader (geometry.h).
+  void emit(const glm::vec4& v, bool is_front_cap) { strip[static_cast<std::size_t>(n++)] = v; cap = is_front_cap; }
+  void end() {
     for (int i = 0; i + 2 < n; ++i) {
-      if (i % 2 == 0) out.insert(out.end(), {strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i + 2)]});
-      else out.insert(out.end(), {strip[static_cast<std::size_t>(i + 1)], strip[static_cast<std::size_t>(i)], strip[static_cast<std::size_t>(i + 2)]});
+      const auto at = [&](int k) { return strip[static_cast<std::size_t>(k)]; };
+      if (i % 2 == 0) out.insert(out.end(), {at(i), at(i + 1), at(i + 2)});
+      else out.insert(out.end(), {at(i + 1), at(i), at(i + 2)});
       if (front_cap) front_cap->push_back(cap ? 1 : 0);
     }
     n = 0;
-  };
+  }
+};
+}  // namespace
+
+std::size_t extrude_volume_per_triangle(const DrawableObject& o, const glm::vec4& light, shaders::Caps caps, std::vector<glm::vec4>& out,
+                                        std::vector<std::uint8_t>* front_cap) {
+  std::size_t edges = 0;
+  StripSink sink{out, front_cap};
+  auto emit = [&](const glm::vec4& v, bool is_front_cap) { sink.emit(v, is_front_cap); };
+  auto end = [&] { sink.end(); };
   std::array<glm::vec3, 6> w;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
     for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
     edges += static_cast<std::size_t>(shaders::extrude_triangle(std::span<const glm::vec3, 6>(w), light, caps, emit, end));
   }
   return edges;
+}
+
+std::size_t extrude_volume_from_edges(const DrawableObject& o, const glm::vec4& light, shaders::Caps caps, std::vector<glm::vec4>& out,
+                                      std::vector<std::uint8_t>* front_cap) {
+  // World positions of the vertices the caster's triangles and edges name, once each.
+  std::vector<glm::vec3> world(o.vertices.size());
+  std::vector<std::uint8_t> used(o.vertices.size(), 0);
+  const auto place = [&](std::uint32_t v) {
+    if (!used[v]) { used[v] = 1; world[v] = glm::vec3(o.model * glm::vec4(o.vertices[v].position, 1.0f)); }
+  };
+  for (std::uint32_t v : o.caster_triangles) place(v);
+  for (std::uint32_t v : o.edges.ends) place(v);   // the first mesh vertex at an end's position may be another triangle's
+  // Each triangle's side: +1 facing the light, -1 facing away on a two-sided caster (its
+  // reversed copy faces the light), 0 otherwise (facing away on a closed caster, or edge-on).
+  const std::size_t n = o.caster_triangles.size() / 3;
+  std::vector<std::int8_t> side(n, 0);
+  StripSink sink{out, front_cap};
+  const auto inf = [&](std::uint32_t v) { return shaders::extrude_to_infinity(world[v], light); };
+  const auto at = [&](std::uint32_t v) { return glm::vec4(world[v], 1.0f); };
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::uint32_t a = o.caster_triangles[3 * t], b = o.caster_triangles[3 * t + 1], c = o.caster_triangles[3 * t + 2];
+    const float f = shaders::light_facing(world[a], world[b], world[c], light);
+    side[t] = f > 0.0f ? 1 : (o.two_sided && f < 0.0f ? -1 : 0);
+    if (side[t] == 0) continue;
+    // The caps: the triangle turned to face the light, and its extrusion reversed.
+    const std::uint32_t p = side[t] > 0 ? b : c, q = side[t] > 0 ? c : b;
+    if (shaders::has_front_cap(caps)) {
+      sink.emit(at(a), true); sink.emit(at(p), true); sink.emit(at(q), true);
+      sink.end();
+    }
+    if (shaders::has_back_cap(caps)) {
+      sink.emit(inf(a), false); sink.emit(inf(q), false); sink.emit(inf(p), false);
+      sink.end();
+    }
+  }
+  // An edge's side quads: each triangle turned towards the light runs the edge in its own
+  // direction; uses in opposite directions cancel, and what is left is the edge's multiplicity
+  // as a silhouette, |m| quads in the direction of its sign. On a closed caster that is 1 where
+  // a light-facing triangle meets one that faces away and 0 elsewhere; on a two-sided caster an
+  // open edge has 1 and a fold 2 (both sheets' silhouettes).
+  std::size_t silhouettes = 0;
+  for (std::size_t k = 0; k < o.edges.size(); ++k) {
+    int m = 0;
+    for (std::uint32_t u = o.edges.first_use[k]; u < o.edges.first_use[k + 1]; ++u) {
+      const std::uint32_t code = o.edges.uses[u];
+      m += side[code >> 1] * ((code & 1u) ? -1 : 1);
+    }
+    if (m == 0) continue;
+    const std::uint32_t e0 = o.edges.ends[2 * k + (m > 0 ? 0 : 1)], e1 = o.edges.ends[2 * k + (m > 0 ? 1 : 0)];
+    for (int r = 0; r < std::abs(m); ++r) {
+      sink.emit(at(e0), false); sink.emit(inf(e0), false); sink.emit(at(e1), false); sink.emit(inf(e1), false);
+      sink.end();
+    }
+    silhouettes += static_cast<std::size_t>(std::abs(m));
+  }
+  return silhouettes;
 }
 
 VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light) {
@@ -135,9 +204,11 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
     st.stencil.back.dpfail = StencilOp::IncrWrap;
     st.stencil.front.dpfail = StencilOp::DecrWrap;
   }
-  const bool caps = cfg.counting == VolumeCounting::ZFail;
   for (const auto& obj : s.objects) {
     if (!obj.casts_shadow || obj.adjacency.empty()) continue;
+    const shaders::Caps caps = cfg.counting == VolumeCounting::ZFail ? shaders::Caps::Both
+                               : obj.two_sided                       ? shaders::Caps::Front
+                                                                     : shaders::Caps::None;
     if (cfg.cull_casters && !volume_can_reach_view(world_bounding_sphere(obj), light, cam.view_projection, st.raster.depth_clamp)) {
       ++stats_.culled_casters;
       continue;
@@ -146,7 +217,7 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
         p, fb, st, cfg.extrusion, obj, cpu_volume_,
         [&](std::vector<glm::vec4>& out) {
           cpu_front_cap_.clear();
-          stats_.silhouette_edges += extrude_volume_cpu(obj, light, caps, out, &cpu_front_cap_);
+          stats_.silhouette_edges += extrude_volume_from_edges(obj, light, caps, out, &cpu_front_cap_);
           // To clip space on the CPU with the geometry shader's arithmetic (shaders::volume_clip,
           // front caps pushed back), drawn with a pass-through vertex stage.
           for (std::size_t i = 0; i < out.size(); ++i) out[i] = shaders::volume_clip(cam.view_projection, out[i], cpu_front_cap_[i / 3] != 0);
@@ -157,7 +228,8 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
     if (cfg.extrusion == Extrusion::Gs) {
       const VolumeCount c = count_volume(obj, light);
       stats_.silhouette_edges += c.silhouette_edges;
-      stats_.volume_triangles += 2 * c.silhouette_edges + (caps ? 2 * c.light_facing : 0);
+      stats_.volume_triangles += 2 * c.silhouette_edges + (shaders::has_front_cap(caps) ? c.light_facing : 0) +
+                                 (shaders::has_back_cap(caps) ? c.light_facing : 0);
     }
     stats_.stencil_fragments += ds.fragments;
   }

@@ -11,6 +11,7 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
+#include "shaders/shadow_volume.h"
 #include "shadows/frame.h"
 #include "shadows/settings.h"
 #include "shadows/technique.h"
@@ -95,11 +96,23 @@ inline constexpr float kInfiniteFarEpsilon = 1.0f / 256.0f;
 inline constexpr float kVolumeOffsetUnits = 4.0f;
 CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height);
 
-// CPU extrusion (report 2.3): the volume of one object as a triangle list of homogeneous world
-// positions, in the exact order the geometry shader would emit them.
-// `front_cap`, when given, receives one flag per output triangle: 1 for the front cap's.
-std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, bool caps, std::vector<glm::vec4>& out,
-                               std::vector<std::uint8_t>* front_cap = nullptr);
+// CPU extrusion (report 2.3), the `--extrusion cpu` path: the volume of one object as a
+// triangle list of homogeneous world positions, built from its edge list as the report's CPU
+// path does: each triangle's facing once, the caps of the triangles facing the light, then per
+// edge its silhouette multiplicity (DrawableObject::edges) and that many side quads. A
+// construction of its own, not the geometry shader's: it shares only the facing test and the
+// extrusion to infinity (shaders/shadow_volume.h), emits caps before quads, and gives the same
+// triangles as the geometry shader up to order (stencil counting is order-free) on closed and
+// two-sided casters; on a non-manifold edge it emits the net quads where the geometry shader's
+// pairing may emit opposite pairs. `front_cap`, when given, receives one flag per output
+// triangle: 1 for a front cap's. Returns the silhouette edges (with multiplicity).
+std::size_t extrude_volume_from_edges(const DrawableObject& o, const glm::vec4& light, shaders::Caps caps, std::vector<glm::vec4>& out,
+                                      std::vector<std::uint8_t>* front_cap = nullptr);
+
+// The reference: the geometry shader's own per-triangle extrusion (shaders::extrude_triangle)
+// run on the CPU over the adjacency, in the geometry shader's exact order.
+std::size_t extrude_volume_per_triangle(const DrawableObject& o, const glm::vec4& light, shaders::Caps caps, std::vector<glm::vec4>& out,
+                                        std::vector<std::uint8_t>* front_cap = nullptr);
 
 struct VolumeCount {
   std::uint64_t light_facing = 0;

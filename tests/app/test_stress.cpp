@@ -85,9 +85,12 @@ TEST(StressGeometry, InShadowVolumeMatchesTheProjectedSquare) {
   EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, -0.65)));
   // Above the caster, between it and the light: outside.
   EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 2.0, 0.0)));
-  // Turned away from the light (facing down): an open caster facing away casts no volume.
+  // Turned away from the light (facing down): open casters are two-sided (DrawableObject::
+  // two_sided), so the volume is the same.
   s.objects[0].transform = glm::rotate(s.objects[0].transform, glm::radians(180.0f), glm::vec3(1, 0, 0));
-  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, 0.0)));
+  EXPECT_TRUE(in_shadow_volume(s, glm::dvec3(0.0, 0.0, 0.0)));
+  EXPECT_TRUE(in_shadow_volume(s, glm::dvec3(0.6, 0.0, -0.6)));
+  EXPECT_FALSE(in_shadow_volume(s, glm::dvec3(0.65, 0.0, 0.0)));
   // Directional light straight down: the shadow is the square itself at every depth.
   s.objects[0].transform = glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.0f, 0.0f));
   s.light.type = scene::LightType::Directional;

@@ -198,6 +198,45 @@ TEST(Adjacency, DegenerateInputLeavesCollapsedEdgeOpen) {
   EXPECT_EQ(a.edges.open_slots, 1u);
 }
 
+// The edge list (the CPU silhouette path's input): every undirected edge once, with the
+// triangles that use it and their direction; checked against a map built here.
+TEST(EdgeList, EveryEdgeOnceWithItsUsesAndDirections) {
+  Mesh open_box = make_box(glm::vec3(1.0f));
+  open_box.indices.erase(open_box.indices.begin() + 18, open_box.indices.begin() + 24);
+  const Idx fin = {0, 1, 2, 1, 0, 3, 0, 1, 4, 3, 3, 5};   // three triangles on edge 0-1, one degenerate
+  std::vector<Idx> inputs = {prepare_mesh(make_box(glm::vec3(1.0f))).triangles, prepare_mesh(open_box).triangles,
+                             prepare_mesh(make_torus(1.0f, 0.4f, 16, 8)).triangles, fin};
+  for (const Idx& tri : inputs) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<std::uint32_t>> want;
+    for (std::uint32_t t = 0; t * 3 < tri.size(); ++t)
+      for (std::uint32_t e = 0; e < 3; ++e) {
+        const std::uint32_t a = tri[t * 3 + e], b = tri[t * 3 + (e + 1) % 3];
+        if (a != b) want[{std::min(a, b), std::max(a, b)}].push_back(2 * t + (a > b ? 1u : 0u));
+      }
+    const EdgeList l = build_edge_list(tri);
+    ASSERT_EQ(l.size(), want.size());
+    ASSERT_EQ(l.first_use.size(), l.size() + 1);
+    std::size_t k = 0;
+    for (const auto& [ends, uses] : want) {
+      EXPECT_EQ(l.ends[2 * k], ends.first);
+      EXPECT_EQ(l.ends[2 * k + 1], ends.second);
+      const Idx got(l.uses.begin() + l.first_use[k], l.uses.begin() + l.first_use[k + 1]);
+      EXPECT_EQ(got, uses);
+      ++k;
+    }
+  }
+  // Known counts: a closed cube of 12 triangles has 18 edges of two opposite uses each.
+  const EdgeList cube = build_edge_list(prepare_mesh(make_box(glm::vec3(1.0f))).triangles);
+  ASSERT_EQ(cube.size(), 18u);
+  for (std::size_t k = 0; k < cube.size(); ++k) {
+    ASSERT_EQ(cube.first_use[k + 1] - cube.first_use[k], 2u);
+    EXPECT_NE(cube.uses[cube.first_use[k]] & 1u, cube.uses[cube.first_use[k] + 1] & 1u);
+  }
+  const EdgeList f = build_edge_list(fin);
+  EXPECT_EQ(f.first_use[1] - f.first_use[0], 3u);   // edge 0-1: the fin's three triangles
+  EXPECT_THROW(build_edge_list(Idx{0, 1}), std::invalid_argument);
+}
+
 TEST(ShadowVolume, ClosedMeshesGiveClosedVolumes) {
   for (const Mesh& m : {make_box(glm::vec3(1.0f)), make_sphere(1.0f, 12, 6), make_torus(1.0f, 0.4f, 16, 8)}) {
     const PreparedMesh p = prepare_mesh(m);

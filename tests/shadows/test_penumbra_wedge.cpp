@@ -151,10 +151,22 @@ const glm::vec3 kEdgeLight{0.3f, 8.0f, 0.0f};
 glm::mat4 yaw_matrix(float yaw) { return glm::rotate(glm::mat4(1.0f), glm::radians(yaw), glm::vec3(0.0f, 1.0f, 0.0f)); }
 glm::vec3 turn(float yaw, glm::vec3 v) { return glm::vec3(yaw_matrix(yaw) * glm::vec4(v, 1.0f)); }
 
-PreparedScene edge_scene(glm::vec3 eye, glm::vec3 target, float yaw = 0.0f) {
+// The slab's edge at x = 0, y = kEdgeHeight. With `bottom_card` the caster is only the slab's
+// bottom face: an open card at y = kEdgeHeight facing down, away from the light, with the same
+// edge (DrawableObject::two_sided).
+PreparedScene edge_scene(glm::vec3 eye, glm::vec3 target, float yaw = 0.0f, bool bottom_card = false) {
   scene::Scene s;
   s.objects.push_back({scene::make_plane(60.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
-  s.objects.push_back({scene::make_box_faceted(glm::vec3(15.0f, 0.05f, 25.0f)),
+  scene::Mesh slab = scene::make_box_faceted(glm::vec3(15.0f, 0.05f, 25.0f));
+  if (bottom_card) {
+    std::vector<std::uint32_t> keep;
+    for (std::size_t t = 0; t + 2 < slab.indices.size(); t += 3) {
+      const glm::vec3 a = slab.positions[slab.indices[t]], b = slab.positions[slab.indices[t + 1]], c = slab.positions[slab.indices[t + 2]];
+      if (glm::normalize(glm::cross(b - a, c - a)).y < -0.9f) keep.insert(keep.end(), {slab.indices[t], slab.indices[t + 1], slab.indices[t + 2]});
+    }
+    slab.indices = keep;
+  }
+  s.objects.push_back({std::move(slab),
                        yaw_matrix(yaw) * glm::translate(glm::mat4(1.0f), glm::vec3(-15.0f, kEdgeHeight + 0.05f, 0.0f)),
                        glm::vec3(0.5f), true});
   s.light.position = turn(yaw, kEdgeLight);
@@ -418,6 +430,57 @@ TEST(PenumbraWedge, StraightEdgeMatchesTheClosedForm) {
         EXPECT_GT(r.lit, 2000);
         EXPECT_LT(r.max_err, 1e-3);
       }
+  }
+}
+
+// An open card whose back faces the light (the slab's bottom face alone) casts the slab's soft
+// shadow: its reversed sheet faces the light and its border is the silhouette. Before casters
+// were two-sided it cast nothing at all.
+// The second view looks down through the card (culled: its back faces the camera) at the floor
+// beneath it, where only the card's reversed sheet bounds the umbra volume.
+TEST(PenumbraWedge, OpenCardFacingAwayMatchesTheClosedForm) {
+  for (const bool through : {false, true}) {
+    const PreparedScene ps = through ? edge_scene({-0.6f, 4.0f, 0.3f}, {-0.5f, 0.0f, 0.0f}, 0.0f, true)
+                                     : edge_scene({2.0f, 2.2f, 0.3f}, {-0.1f, 0.0f, 0.0f}, 0.0f, true);
+    ASSERT_EQ(ps.objects.back().silhouette_candidates, 4u);   // two triangles, twice
+    ASSERT_TRUE(ps.objects.back().two_sided);
+    for (const LightShape shape : {LightShape::Sphere, LightShape::Rect})
+      for (const Extrusion ex : {Extrusion::Cpu, Extrusion::Gs}) {
+        PenumbraWedgeSettings cfg;
+        cfg.extrusion = ex;
+        const AreaLight light = edge_light(shape, 0.0f);
+        const WedgeFrame f = render_wedges(ps, light, cfg, 200, 150);
+        const EdgeCheck r = check_edge(f, ps, light);
+        SCOPED_TRACE(testing::Message() << (through ? "through the card, " : "beside the card, ")
+                                        << (shape == LightShape::Sphere ? "sphere" : "rect") << (ex == Extrusion::Cpu ? " cpu" : " gs"));
+        std::printf("open card %s: %d penumbra %d umbra %d lit, max err %.2g, umbra z-pass %d\n", through ? "through" : "beside",
+                    r.penumbra, r.umbra, r.lit, r.max_err, int(f.stats.umbra_zpass));
+        EXPECT_GT(r.penumbra, through ? 500 : 2000);
+        EXPECT_GT(r.umbra, 2000);
+        EXPECT_GT(r.lit, through ? 500 : 2000);
+        EXPECT_LT(r.max_err, 1e-3);
+      }
+  }
+}
+
+// The umbra is counted z-pass only when that is exact: the eye outside every volume, and no
+// two-sided caster (z-pass draws no caps, and a two-sided caster's light-facing sheet may be
+// the one the depth pre-pass culls). A small slab seen from high above: z-pass; its bottom face
+// alone: z-fail.
+TEST(PenumbraWedge, TwoSidedCastersCountTheUmbraZFail) {
+  for (const bool card : {false, true}) {
+    scene::Scene s;
+    s.objects.push_back({scene::make_plane(20.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+    scene::Mesh slab = scene::make_box_faceted(glm::vec3(0.5f, 0.05f, 0.5f));
+    if (card) slab.indices.resize(6);
+    s.objects.push_back({slab, glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 1.0f, 0.0f)), glm::vec3(0.5f), true});
+    s.light.position = glm::vec3(0.3f, 4.0f, 0.2f);
+    s.camera.eye = glm::vec3(6.0f, 12.0f, 6.0f);
+    s.camera.target = glm::vec3(0.0f);
+    const PreparedScene ps = prepare(s);
+    ASSERT_EQ(ps.objects.back().two_sided, card);
+    const WedgeFrame f = render_wedges(ps, sphere_light(s.light.position, 0.2f), PenumbraWedgeSettings{}, 64, 48);
+    EXPECT_EQ(f.stats.umbra_zpass, !card);
   }
 }
 

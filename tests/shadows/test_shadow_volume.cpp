@@ -3,6 +3,9 @@
 // the camera inside one while z-pass inverts, and the mask matches a point-in-volume oracle.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
+#include <array>
 #include <span>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -432,17 +435,143 @@ TEST(ShadowVolume, OpenCastersGiveClosedVolumes) {
   }
 }
 
-// The documented limit of the policy: a card whose back faces the light casts no shadow (its
-// triangles are not light-facing, so nothing extrudes). Casters meant to be seen from both sides
-// must be closed or two-sided in the mesh.
-TEST(ShadowVolume, OpenCasterFacingAwayCastsNoShadowKnownLimit) {
+// Open casters bound their shadow with both sides (DrawableObject::two_sided): a card whose back
+// faces the light casts the same shadow as one facing it (this was a documented limit: nothing
+// extruded). The oracle is the segment from the floor point to the light against the card.
+TEST(ShadowVolume, OpenCasterFacingAwayCastsItsShadow) {
+  const glm::vec3 light(-1.5f, 8.0f, 1.0f);
   const scene::Mesh card = faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0), true);
-  BoxScene b = box_scene(card);   // the bottom face: facing down, away from a light above
-  b.s.light.position = glm::vec3(-1.5f, 8.0f, 1.0f);
+  ASSERT_EQ(card.triangle_count(), 2u);
+  BoxScene b = box_scene(card);   // the bottom face: a card at y = 1.5 facing down, away from the light
+  b.s.light.position = light;
   const PreparedScene ps = prepare(b.s);
-  const SvFrame f = render_sv(ps, ShadowVolumeSettings{}, 96, 72);
-  EXPECT_EQ(f.stats.silhouette_edges, 0u);
-  for (std::uint8_t v : stencil(f)) ASSERT_EQ(v, 0);
+  ASSERT_TRUE(ps.objects.back().two_sided);
+  ASSERT_EQ(ps.objects.back().silhouette_candidates, 4u);   // both triangles, twice
+  int dark = 0;
+  expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+    const float t = (1.5f - p.y) / (light.y - p.y);
+    const glm::vec3 q = p + t * (light - p);
+    margin = std::abs(std::min(1.0f - std::abs(q.x), 1.0f - std::abs(q.z)));
+    return std::abs(q.x) < 1.0f && std::abs(q.z) < 1.0f;
+  }, 5000, &dark);
+  EXPECT_GT(dark, 300);
+  ShadowVolumeSettings cfg;
+  EXPECT_EQ(render_sv(ps, cfg, 96, 72).stats.silhouette_edges, 4u);   // the card's border, from the reversed sheet
+}
+
+// An open box seen into from the light (its top face missing, the light above and to the side):
+// the segment from a floor point to the light meets the box's remaining faces exactly when it
+// meets the solid box (it comes from below, through the bottom or a side). With one-sided
+// extrusion only the outer faces turned to the light extruded, and the floor under the far
+// inner walls stayed lit.
+TEST(ShadowVolume, OpenBoxSeenIntoFromTheLightShadowsLikeTheSolidBox) {
+  const glm::vec3 light(-3.0f, 8.0f, 2.0f);
+  BoxScene b = box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, 1, 0), false));
+  b.s.light.position = light;
+  const PreparedScene ps = prepare(b.s);
+  ASSERT_TRUE(ps.objects.back().two_sided);
+  int dark = 0;
+  expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+    return segment_hits_box(p, light, b.centre - b.half, b.centre + b.half, margin);
+  }, 5000, &dark);
+  EXPECT_GT(dark, 300);
+}
+
+// Three cards sharing one edge (a non-manifold "book", open at every other edge) and a card
+// crossing another: the mask is the segment against any card, from both extrusion paths.
+TEST(ShadowVolume, NonManifoldBookOfCardsShadowsWhereAnyCardIs) {
+  scene::Mesh m;
+  m.name = "book";
+  // The spine runs along z at (0, 2.5); pages go out to (+-1.2, 2.0) and straight down to 1.6.
+  const glm::vec3 s0(0.0f, 2.5f, -1.0f), s1(0.0f, 2.5f, 1.0f);
+  const glm::vec3 ends[3] = {{1.2f, 2.0f, 0.0f}, {-1.2f, 2.0f, 0.0f}, {0.0f, 1.6f, 0.0f}};
+  std::vector<std::array<glm::vec3, 3>> tris;
+  for (int k = 0; k < 3; ++k) {
+    const glm::vec3 a(ends[k].x, ends[k].y, -1.0f), c(ends[k].x, ends[k].y, 1.0f);
+    // Alternate windings so that some pages face the light and some face away.
+    if (k % 2 == 0) { tris.push_back({s0, s1, c}); tris.push_back({s0, c, a}); }
+    else { tris.push_back({s0, c, s1}); tris.push_back({s0, a, c}); }
+  }
+  for (const auto& t : tris)
+    for (const glm::vec3& v : t) {
+      m.indices.push_back(static_cast<std::uint32_t>(m.positions.size()));
+      m.positions.push_back(v);
+      m.normals.push_back(glm::vec3(0, 1, 0));
+    }
+  scene::Scene sc;
+  sc.objects.push_back({scene::make_plane(40.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+  sc.objects.push_back({m, glm::mat4(1.0f), glm::vec3(0.5f), true});
+  const glm::vec3 light(-1.0f, 8.0f, 0.5f);
+  sc.light.position = light;
+  sc.camera.eye = glm::vec3(0.5f, 9.0f, 9.0f);
+  sc.camera.target = glm::vec3(0.0f);
+  const PreparedScene ps = prepare(sc);
+  ASSERT_TRUE(ps.objects.back().two_sided);
+  int dark = 0;
+  expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
+    bool hit = false;
+    margin = 1e9f;
+    for (const auto& t : tris) {
+      float mg = 0.0f;
+      const bool h = segment_hit(p, light - p, t[0], t[1], t[2], mg) >= 0.0f;
+      hit = hit || h;
+      // Distance (in barycentric units) from the answer changing, for hits and near misses.
+      if (h || mg > -0.05f) margin = std::min(margin, std::abs(mg));
+    }
+    return hit;
+  }, 3000, &dark);
+  EXPECT_GT(dark, 300);
+}
+
+// The CPU path builds its volume from the edge list (extrude_volume_from_edges), the geometry
+// shader per triangle from adjacency (extrude_triangle, run here on the CPU as
+// extrude_volume_per_triangle): two constructions that must give the same triangles, up to
+// order, on closed and two-sided casters, for point and directional lights, caps or not.
+TEST(ShadowVolume, EdgeListVolumeHasTheGeometryShadersTriangles) {
+  using Tri = std::array<float, 12>;
+  const auto sorted = [](const std::vector<glm::vec4>& v, const std::vector<std::uint8_t>& cap) {
+    std::vector<std::pair<Tri, std::uint8_t>> out;
+    for (std::size_t i = 0; i + 2 < v.size(); i += 3) {
+      // The same triangle may start at any corner: rotate to the smallest first.
+      std::array<glm::vec4, 3> t = {v[i], v[i + 1], v[i + 2]};
+      const auto key = [](const glm::vec4& q) { return std::array<float, 4>{q.x, q.y, q.z, q.w}; };
+      std::size_t k = 0;
+      for (std::size_t j = 1; j < 3; ++j) if (key(t[j]) < key(t[k])) k = j;
+      Tri r;
+      for (std::size_t j = 0; j < 3; ++j)
+        for (std::size_t c = 0; c < 4; ++c) r[4 * j + c] = t[(k + j) % 3][static_cast<glm::length_t>(c)];
+      out.push_back({r, cap[i / 3]});
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  std::vector<PreparedScene> scenes;
+  for (const char* name : {"bunny", "fence", "torus"}) scenes.push_back(prepare(scene::make_builtin_scene(name)));
+  scenes.push_back(prepare(box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, 1, 0), false)).s));
+  scenes.push_back(prepare(box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0), true)).s));
+  int casters = 0, two_sided = 0;
+  for (const PreparedScene& ps : scenes)
+    for (const DrawableObject& o : ps.objects) {
+      if (!o.casts_shadow) continue;
+      ++casters;
+      two_sided += o.two_sided;
+      for (const glm::vec4 light : {homogeneous_light(ps.light), glm::vec4(glm::normalize(glm::vec3(0.3f, 1.0f, -0.2f)), 0.0f),
+                                    glm::vec4(0.7f, 0.9f, 0.4f, 1.0f)})
+        for (shaders::Caps caps : {shaders::Caps::Both, shaders::Caps::Front, shaders::Caps::None}) {
+          SCOPED_TRACE(testing::Message() << "caster of " << o.silhouette_candidates << " triangles, light w " << light.w << " caps "
+                                          << static_cast<int>(caps));
+          std::vector<glm::vec4> a, b;
+          std::vector<std::uint8_t> ca, cb;
+          const std::size_t ea = extrude_volume_from_edges(o, light, caps, a, &ca);
+          const std::size_t eb = extrude_volume_per_triangle(o, light, caps, b, &cb);
+          EXPECT_EQ(ea, eb);
+          EXPECT_GT(ea, 0u);
+          ASSERT_EQ(a.size(), b.size());
+          EXPECT_TRUE(sorted(a, ca) == sorted(b, cb));
+        }
+    }
+  EXPECT_EQ(casters, 5);   // bunny, fence, torus, and the two open ones
+  EXPECT_EQ(two_sided, 2);
 }
 
 // Several lights add up (report 2.3: one volume and lit pass per light): the radiance target
@@ -486,4 +615,31 @@ TEST(ShadowVolume, InfiniteFarPlaneKeepsFarCapsNearTheHorizon) {
   expect_mask(ps, 160, 120, [&](glm::vec3 p, float& margin) {
     return segment_hits_box(p, b.s.light.position, b.centre - b.half, b.centre + b.half, margin);
   }, 5000, nullptr, variants);
+}
+
+// A triangle's facing is one value whichever corner it is read from (a silhouette test reads
+// each triangle once for itself and once as a neighbour, from another corner), and reversing it
+// negates the value exactly; random triangles include nearly edge-on ones, where a corner-
+// dependent rounding would split the two readings.
+TEST(ShadowVolume, FacingIsTheSameFromEveryCornerAndNegatesWhenReversed) {
+  std::uint32_t state = 12345u;
+  const auto rnd = [&] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<float>(state >> 8) / 16777216.0f * 2.0f - 1.0f;
+  };
+  int near_zero = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const glm::vec4 light(rnd() * 5.0f, 6.0f + rnd(), rnd() * 5.0f, i % 3 == 0 ? 0.0f : 1.0f);
+    const glm::vec3 a(rnd() * 3.0f, rnd(), rnd() * 3.0f), b = a + glm::vec3(rnd(), rnd(), rnd());
+    // c close to the plane through a, b and the light: the facing value is tiny.
+    const glm::vec3 to_light = glm::vec3(light) - a * light.w;
+    const glm::vec3 c = b + (rnd() * 1e-6f) * glm::cross(b - a, to_light) + rnd() * (b - a) + rnd() * to_light * 0.01f;
+    const float f = shaders::light_facing(a, b, c, light);
+    if (std::abs(f) < 1e-4f) ++near_zero;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(f), std::bit_cast<std::uint32_t>(shaders::light_facing(b, c, a, light))) << i;
+    ASSERT_EQ(std::bit_cast<std::uint32_t>(f), std::bit_cast<std::uint32_t>(shaders::light_facing(c, a, b, light))) << i;
+    // Exactly the negation (as values: an exact zero may come back with either sign).
+    ASSERT_EQ(-f, shaders::light_facing(a, c, b, light)) << i;
+  }
+  EXPECT_GT(near_zero, 1000);
 }
