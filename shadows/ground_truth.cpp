@@ -99,6 +99,32 @@ std::vector<std::uint8_t> receiver_mask(const VisibilityImage& img, bool exclude
   return m;
 }
 
+std::vector<std::uint8_t> penumbra_mask(const VisibilityImage& img, const float* depth) {
+  const int w = img.width, h = img.height;
+  std::vector<std::uint8_t> m = receiver_mask(img, true);
+  if (m.empty()) return m;
+  if (!depth) throw std::invalid_argument("penumbra_mask: no depth buffer");
+  std::vector<std::uint8_t> out(m.size(), 0);
+  const auto at = [&](int x, int y) { return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x); };
+  const auto smooth = [](double a, double b, double c) {
+    return std::abs(a - 2.0 * b + c) <= 0.25 * (std::abs(c - b) + std::abs(b - a)) + 1e-6;
+  };
+  for (int y = 1; y + 1 < h; ++y)
+    for (int x = 1; x + 1 < w; ++x) {
+      const std::size_t i = at(x, y);
+      const float v = img.visibility[i];
+      if (!m[i] || !(v > 0.0f && v < 1.0f)) continue;
+      bool ok = true;
+      for (int dy = -1; dy <= 1 && ok; ++dy)
+        for (int dx = -1; dx <= 1 && ok; ++dx) ok = img.surface[at(x + dx, y + dy)] != 0;
+      if (!ok) continue;
+      if (!smooth(depth[at(x - 1, y)], depth[i], depth[at(x + 1, y)]) || !smooth(depth[at(x, y - 1)], depth[i], depth[at(x, y + 1)]))
+        continue;
+      out[i] = 1;
+    }
+  return out;
+}
+
 struct GroundTruth::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;

@@ -86,6 +86,17 @@ struct VisibilityImage {
 // light (see VisibilityImage). One byte per pixel, 1 = counted.
 std::vector<std::uint8_t> receiver_mask(const VisibilityImage& img, bool exclude_unlit = false);
 
+// The penumbra region, where a soft shadow's accuracy is measured (a whole-image figure is
+// diluted by lit floor): the receiving pixels (receiver_mask with exclude_unlit) whose truth is
+// strictly between 0 and 1, away from geometric edges. Away from an edge: the pixel and its 8
+// neighbours are surface pixels, and the window depth `depth` (img.width * img.height, the
+// buffer the truth was traced from) is smooth across the pixel in x and in y:
+//   |d[-1] - 2 d[0] + d[+1]| <= 0.25 (|d[+1] - d[0]| + |d[0] - d[-1]|) + 1e-6.
+// Window depth is affine in the pixel coordinates on a plane, so a plane passes up to rounding;
+// a silhouette, a contact crease or a depth jump fails, and a band of one pixel around each is
+// left out (there the rasterizer and the ray tracer may see different surfaces).
+std::vector<std::uint8_t> penumbra_mask(const VisibilityImage& img, const float* depth);
+
 class GroundTruth {
  public:
   // Builds the Embree scene (world-space triangles of every object, BVH build quality high,

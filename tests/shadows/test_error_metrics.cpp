@@ -10,6 +10,7 @@
 
 #include "pipeline/image_io.h"
 #include "shadows/error_metrics.h"
+#include "shadows/ground_truth.h"
 #include "testing/golden.h"
 
 using namespace penumbra;
@@ -139,4 +140,37 @@ TEST(ErrorMetrics, HeatmapPng) {
   EXPECT_NEAR(img.pixels[0], 0.0f, 1e-6f);
   for (int i : {2, 3})  // errors 0.5 and 1: white
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.pixels[static_cast<std::size_t>(4 * i + c)], 1.0f, 1e-6f);
+}
+
+// The penumbra region (shadows::penumbra_mask): partial truth only, receivers only, and a band
+// of one pixel left out around depth discontinuities, the image border and the background.
+TEST(PenumbraMask, PartialTruthOnSmoothSurfacesOnly) {
+  const int w = 12, h = 8;
+  shadows::VisibilityImage img;
+  img.width = w;
+  img.height = h;
+  img.visibility.assign(w * h, 0.5f);
+  img.surface.assign(w * h, 1);
+  img.receives_light.assign(w * h, 1);
+  std::vector<float> depth(w * h);
+  const auto at = [&](int x, int y) { return static_cast<std::size_t>(y * w + x); };
+  // A tilted plane (window depth affine in x and y, as a plane's is) for x < 8; a wall much
+  // nearer for x >= 8: a depth step between columns 7 and 8.
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) depth[at(x, y)] = x < 8 ? 0.9f + 0.001f * static_cast<float>(x) + 0.0003f * static_cast<float>(y) : 0.5f;
+  img.visibility[at(2, 3)] = 0.0f;        // umbra: out
+  img.visibility[at(3, 3)] = 1.0f;        // lit: out
+  img.receives_light[at(4, 3)] = 0;       // turned away from the light: out
+  img.surface[at(3, 6)] = 0;              // background: out, and its neighbours too
+  const std::vector<std::uint8_t> m = shadows::penumbra_mask(img, depth.data());
+  ASSERT_EQ(m.size(), depth.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      bool want = x >= 1 && x <= w - 2 && y >= 1 && y <= h - 2;   // the border has no 3x3 neighbourhood
+      want = want && x != 7 && x != 8;                           // the step's two sides
+      want = want && !(x == 2 && y == 3) && !(x == 3 && y == 3) && !(x == 4 && y == 3);
+      want = want && !(std::abs(x - 3) <= 1 && std::abs(y - 6) <= 1);   // background and its ring
+      EXPECT_EQ(m[at(x, y)], want ? 1 : 0) << x << "," << y;
+    }
+  EXPECT_THROW(shadows::penumbra_mask(img, nullptr), std::invalid_argument);
 }
