@@ -1,5 +1,5 @@
 # The `penumbra` command line program, placed at build/penumbra. Everything but main.cpp is the
-# library penumbra_app, so tests/app/ can drive the subcommands (bench, stress) in-process.
+# library penumbra_app, so tests/app/ can drive the subcommands in-process (app::run_cli, app/cli.h).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
