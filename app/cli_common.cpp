@@ -55,16 +55,24 @@ SizeWH parse_size(const std::string& s, const std::string& option) {
 
 void write_text(const std::string& path, const std::string& text) {
   const std::filesystem::path p(path);
-  if (p.has_parent_path()) std::filesystem::create_directories(p.parent_path());
+  if (p.has_parent_path()) {
+    // Named like the image writer's error (design contract 5: the message names the file).
+    std::error_code ec;
+    std::filesystem::create_directories(p.parent_path(), ec);
+    if (ec)
+      throw std::runtime_error("cannot write '" + path + "': cannot create folder '" + p.parent_path().string() + "': " +
+                               ec.message());
+  }
   const std::string tmp = path + ".tmp" + std::to_string(::getpid());
   {
     std::ofstream f(tmp, std::ios::binary);
     f << text;
     f.close();
     if (!f) {
+      const int err = errno;   // before remove() can change it
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(err));
     }
   }
   std::error_code ec;

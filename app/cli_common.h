@@ -25,7 +25,8 @@ struct SizeWH {
 SizeWH parse_size(const std::string& s, const std::string& option);
 
 // Writes a text file atomically: a temporary beside it, renamed into place when complete (no
-// half-written report on a full disk); creates the folder; throws naming the path.
+// half-written report on a full disk); creates the folder; throws std::runtime_error naming the
+// path, and leaves the old file and no temporary.
 void write_text(const std::string& path, const std::string& text);
 
 // printf-style formatting of one number ("%.2f", "%g wedges"), for the reports' tables.
