@@ -103,6 +103,7 @@ struct StressArgs {
   std::vector<std::string> algos;
   std::string format = "text";
   std::string dump;
+  std::optional<double> time_limit;   // seconds per (point, algorithm); unset: 30 quick, 120 full
 };
 
 struct InfoArgs {
@@ -300,6 +301,7 @@ int run_stress(const StressArgs& a, const std::string& command) {
   o.threads = a.threads;
   o.algos = a.algos;
   o.dump_dir = a.dump;
+  o.time_limit_s = a.time_limit;
   o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra stress: %s\n", line.c_str()); };
   const app::StressReport r = app::run_stress(o);
   std::string md = app::stress_markdown(r, command);
@@ -418,6 +420,18 @@ int penumbra::app::run_cli(int argc, char** argv) {
   stress->add_option("--format", sa.format, "Standard output: text (failures and a summary) or json (one object per run)")
       ->check(CLI::IsMember({"text", "json"}))->capture_default_str();
   stress->add_option("--dump", sa.dump, "Also write every main render as PNGs (colour, stencil, visibility) into this folder");
+  stress->add_option("--time-limit", sa.time_limit,
+                     "Seconds each (point, algorithm) may take before it fails, scaled up with the pixels beyond 1001x733 "
+                     "(default 30 with --quick, 120 without; 0: no limit and no hang watchdog)")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            double d = 0.0;
+            const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+            if (ec != std::errc() || p != v.data() + v.size() || !(d >= 0.0) || !std::isfinite(d))
+              return "expected a number of seconds >= 0 (0: no limit), got '" + v + "'";
+            return {};
+          },
+          "SECONDS"));
 
   InfoArgs ia;
   ia.scene.floor = "off";

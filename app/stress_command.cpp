@@ -16,6 +16,7 @@
 #include <mutex>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <glm/geometric.hpp>
@@ -289,7 +290,8 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
   res.label = pt.label;
   res.algo = algo;
   res.zpass_valid = zpass_valid;
-  watchdog().arm(where(pt, algo), std::max(4.0 * time_limit_s, 60.0));
+  const bool limited = time_limit_s > 0.0;
+  if (limited) watchdog().arm(where(pt, algo), std::max(4.0 * time_limit_s, 60.0));
   const auto start = Clock::now();
   const AlgoArgs a = args_for(pt, algo);
   Rendered base;
@@ -297,7 +299,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
     base = render(pt, ps, a, threads);
   } catch (const std::exception& e) {
     res.failures.push_back(std::string("threw: ") + e.what());
-    watchdog().disarm();
+    if (limited) watchdog().disarm();
     return res;
   }
   res.ms = base.ms;
@@ -388,8 +390,9 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
     if (k == "wedges_clamped" && v > 0) res.notes.push_back(fmt("%g wedges clamped (light on an edge's line)", v));
 
   const double secs = ms_since(start) / 1000.0;
-  if (secs > time_limit_s) res.failures.push_back("time: " + fmt("%.1f", secs) + " s over the limit of " + fmt("%.0f", time_limit_s) + " s");
-  watchdog().disarm();
+  if (limited && secs > time_limit_s)
+    res.failures.push_back("time: " + fmt("%.1f", secs) + " s over the limit of " + fmt("%g", time_limit_s) + " s");
+  if (limited) watchdog().disarm();
   return res;
 }
 
@@ -408,12 +411,13 @@ void count_signed(Pipeline& p, Framebuffer& fb, const std::vector<glm::vec4>& tr
   p.draw(fb, st, m, shaders::HomogeneousVS{vp}, shaders::StencilOnlyFS{});
 }
 
-StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& ps, int threads) {
+// hang_guard: arm the watchdog (120 s), as the command does when it has a time limit.
+StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& ps, int threads, bool hang_guard) {
   StressResult res;
   res.axis = pt.axis;
   res.label = pt.label;
   res.algo = "coverage";
-  watchdog().arm(where(pt, "coverage"), 120.0);
+  if (hang_guard) watchdog().arm(where(pt, "coverage"), 120.0);
   const auto t0 = Clock::now();
   Pipeline p(PipelineOptions{.threads = threads});
   FramebufferDesc d;
@@ -480,7 +484,7 @@ StressResult run_coverage(const StressPoint& pt, const shadows::PreparedScene& p
   }
   res.ms = ms_since(t0);
   if (checked == 0) res.notes.push_back("no closed caster fully in front of the near plane");
-  watchdog().disarm();
+  if (hang_guard) watchdog().disarm();
   return res;
 }
 
@@ -699,13 +703,15 @@ StressResult run_stress_point(const StressPoint& pt, const std::string& algo, in
 
 StressResult run_coverage_point(const StressPoint& pt, int threads) {
   const shadows::PreparedScene ps = shadows::prepare(pt.scene);
-  return run_coverage(pt, ps, threads);
+  return run_coverage(pt, ps, threads, false);
 }
 
 StressReport run_stress(const StressOptions& o) {
   const auto start = Clock::now();
   const std::vector<std::string> algos = selected_algos(o);
-  const double limit = o.time_limit_s > 0 ? o.time_limit_s : (o.quick ? 30.0 : 120.0);
+  const double limit = o.time_limit_s ? *o.time_limit_s : (o.quick ? 30.0 : 120.0);
+  if (!(limit >= 0.0) || !std::isfinite(limit))
+    throw std::invalid_argument("stress: the time limit must be a finite number of seconds >= 0 (got " + fmt("%g", limit) + ")");
   StressReport rep;
   dump_dir() = o.dump_dir;
   if (!o.dump_dir.empty()) std::filesystem::create_directories(o.dump_dir);
@@ -715,10 +721,10 @@ StressReport run_stress(const StressOptions& o) {
     const auto t0 = Clock::now();
     const shadows::PreparedScene ps = shadows::prepare(pt.scene);
     const bool zv = camera_outside_volumes(pt.scene, pt.width, pt.height);
-    rep.results.push_back(run_coverage(pt, ps, o.threads));
+    rep.results.push_back(run_coverage(pt, ps, o.threads, limit > 0.0));
     // The limit grows with the pixels beyond 1001x733 (4096x4096: 23x).
     const double px = double(pt.width) * double(pt.height) / (1001.0 * 733.0);
-    for (const auto& a : algos) rep.results.push_back(run_point(pt, ps, a, o.threads, limit * std::max(1.0, px), zv));
+    for (const auto& a : algos) rep.results.push_back(run_point(pt, ps, a, o.threads, limit * std::max(1.0, px), zv));  // 0 stays 0
     if (o.progress) {
       std::size_t f = 0;
       for (std::size_t i = rep.results.size() - algos.size() - 1; i < rep.results.size(); ++i) f += rep.results[i].failures.size();
@@ -727,7 +733,7 @@ StressReport run_stress(const StressOptions& o) {
     }
   }
   if (o.studies) {
-    watchdog().arm("studies", o.quick ? 120.0 : 900.0);
+    if (limit > 0.0) watchdog().arm("studies", o.quick ? 120.0 : 900.0);
     auto has = [&](const char* a) { return std::find(algos.begin(), algos.end(), a) != algos.end(); };
     if (has("shadowmap")) rep.studies.push_back(acne_study(o.quick, o.threads));
     if (o.progress) o.progress("study: acne");
@@ -735,7 +741,7 @@ StressReport run_stress(const StressOptions& o) {
     if (o.progress) o.progress("study: light size");
     if (has("sv-zfail") || has("sv-zpass") || has("pcf")) rep.studies.push_back(depth_study(o.quick, o.threads, algos));
     if (o.progress) o.progress("study: depth precision");
-    watchdog().disarm();
+    if (limit > 0.0) watchdog().disarm();
   }
   rep.seconds = ms_since(start) / 1000.0;
   return rep;

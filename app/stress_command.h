@@ -15,7 +15,9 @@
 //   truth        sv-zpass (where valid), sv-zfail: at the points marked `truth`, the fraction of
 //                pixels off the ray-traced point-light truth by more than 0.5 stays under 2 %
 //                plus the silhouette pixels (exact algorithms); the others' errors are reported
-//   time         each (point, algorithm) under the time limit; a watchdog aborts on a hang
+//   time         each (point, algorithm) under the command's time limit (StressOptions::
+//                time_limit_s, `penumbra stress --time-limit`); a watchdog aborts on a hang. The
+//                limit is the command's, not the tests': with a limit of 0 neither runs.
 // Per point, independent of the algorithms:
 //   watertight   a closed caster drawn with front faces +1 and back faces -1 (wrapping stencil)
 //                leaves 0 everywhere when it lies in front of the near plane; two different
@@ -38,7 +40,9 @@ struct StressOptions {
   bool quick = false;                   // the reduced matrix (tests, CI)
   int threads = 2;                      // the main render; determinism also runs 1 and 3
   std::vector<std::string> algos;       // empty: every algorithm_names()
-  double time_limit_s = 0.0;            // per (point, algorithm); 0: 30 s quick, 120 s full
+  // Seconds per (point, algorithm), growing with the pixels beyond 1001x733; unset: 30 s quick,
+  // 120 s full; 0: no limit and no watchdog.
+  std::optional<double> time_limit_s;
   bool studies = true;                  // acne / wedge light size / depth precision tables
   std::function<void(const std::string&)> progress;   // one line per point, optional
   std::string dump_dir;                 // non-empty: PNGs of every main render (colour, stencil, visibility)
@@ -89,8 +93,10 @@ struct StressReport {
 std::vector<StressPoint> stress_matrix(bool quick);
 
 // Runs one point through one algorithm and checks its invariants (threads: the main render).
-StressResult run_stress_point(const StressPoint& pt, const std::string& algo, int threads, double time_limit_s);
-// The algorithm-independent coverage checks of one point.
+// time_limit_s > 0: a "time:" failure past it and a watchdog at 4x (at least 60 s) that aborts
+// the process; 0: no wall clock is consulted for the outcome (the tests' form).
+StressResult run_stress_point(const StressPoint& pt, const std::string& algo, int threads, double time_limit_s = 0.0);
+// The algorithm-independent coverage checks of one point (no time limit, no watchdog).
 StressResult run_coverage_point(const StressPoint& pt, int threads);
 
 StressReport run_stress(const StressOptions& o);

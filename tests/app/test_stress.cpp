@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
@@ -17,7 +19,9 @@ using namespace penumbra::app;
 
 namespace {
 
-// Runs the quick matrix's points of one axis through every algorithm and the coverage checks.
+// Runs the quick matrix's points of one axis through every algorithm and the coverage checks,
+// without a time limit: the tests assert the invariants' outcomes, the time limit is the command's
+// (`penumbra stress --time-limit`).
 void run_axis(const std::string& axis) {
   const auto pts = stress_matrix(true);
   int n = 0;
@@ -27,7 +31,7 @@ void run_axis(const std::string& axis) {
     const StressResult c = run_coverage_point(pt, 2);
     for (const auto& f : c.failures) ADD_FAILURE() << axis << ":" << pt.label << " [coverage] " << f;
     for (const auto& a : algorithm_names()) {
-      const StressResult r = run_stress_point(pt, a, 2, 60.0);
+      const StressResult r = run_stress_point(pt, a, 2);
       for (const auto& f : r.failures) ADD_FAILURE() << axis << ":" << pt.label << " [" << a << "] " << f;
     }
   }
@@ -51,7 +55,7 @@ TEST(StressMatrix, ZPassEqualsZFailAtTheCameraSilhouetteTie) {
   const auto pts = stress_matrix(false);
   const auto it = std::find_if(pts.begin(), pts.end(), [](const StressPoint& p) { return p.label == "1001x733"; });
   ASSERT_NE(it, pts.end());
-  const StressResult r = run_stress_point(*it, "sv-zpass", 2, 120.0);
+  const StressResult r = run_stress_point(*it, "sv-zpass", 2);
   EXPECT_TRUE(r.zpass_valid);
   for (const auto& f : r.failures) ADD_FAILURE() << f;
 }
@@ -101,9 +105,37 @@ TEST(StressGeometry, InShadowVolumeMatchesTheProjectedSquare) {
 TEST(StressGeometry, ZPassValidityOfCameraPoints) {
   for (const auto& pt : stress_matrix(true)) {
     if (pt.axis != "camera") continue;
-    const StressResult r = run_stress_point(pt, "sv-zpass", 2, 60.0);
+    const StressResult r = run_stress_point(pt, "sv-zpass", 2);
     const bool expect_valid = pt.label == "far" || pt.label == "close";  // near-cuts-caster: the near rectangle is inside the caster
     EXPECT_EQ(r.zpass_valid, expect_valid) << pt.label;
+  }
+}
+
+// The time limit belongs to the command: without one (0, the tests' form) no "time:" failure can
+// arise whatever the machine's load; with one, a run past it fails naming the limit. A limit of
+// a microsecond is past for any render, so the outcome does not depend on how fast this machine is.
+TEST(StressTimeLimit, OnlyAGivenLimitFailsARun) {
+  const auto pts = stress_matrix(true);
+  ASSERT_FALSE(pts.empty());
+  const StressPoint& pt = pts.front();
+  const StressResult free = run_stress_point(pt, "none", 1);
+  EXPECT_TRUE(free.ok()) << free.failures.front();
+  EXPECT_TRUE(std::isfinite(free.ms) && free.ms >= 0.0) << free.ms;
+  const StressResult limited = run_stress_point(pt, "none", 1, 1e-6);
+  ASSERT_EQ(limited.failures.size(), 1u);
+  EXPECT_EQ(limited.failures[0].rfind("time: ", 0), 0u) << limited.failures[0];
+  EXPECT_NE(limited.failures[0].find(" s over the limit of 1e-06 s"), std::string::npos) << limited.failures[0];
+}
+
+TEST(StressTimeLimit, RunStressRefusesANegativeLimit) {
+  StressOptions o;
+  o.quick = true;
+  o.time_limit_s = -1.0;
+  try {
+    run_stress(o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "stress: the time limit must be a finite number of seconds >= 0 (got -1)");
   }
 }
 
