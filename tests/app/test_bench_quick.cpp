@@ -94,7 +94,9 @@ TEST(BenchQuick, TinySweepWritesCsvMarkdownAndPlots) {
     algos.insert(f[col["algo"]]);
     const double med = number(f[col["median_ms"]], "median_ms"), mn = number(f[col["min_ms"]], "min_ms"),
                  mx = number(f[col["max_ms"]], "max_ms");
-    EXPECT_GT(med, 0.0);
+    // Measured times: present, finite (number()) and non-negative; their order is the only
+    // relation asserted (min <= median <= max holds for any timings).
+    EXPECT_GE(mn, 0.0);
     EXPECT_LE(mn, med);
     EXPECT_LE(med, mx);
     EXPECT_EQ(f[col["res"]].find('x') != std::string::npos, true);
@@ -186,8 +188,9 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
   for (const auto& row : r.rows) {
     EXPECT_TRUE(row.failure.empty()) << row.name << " on " << row.algo << ": " << row.failure;
     EXPECT_TRUE(row.image_identical) << row.name << " on " << row.algo << " changes the image";
-    EXPECT_GT(row.ms_on, 0.0);
-    EXPECT_GT(row.ms_off, 0.0);
+    // Measured times: finite and non-negative, never bounded (design: timed tests are not benchmarks).
+    EXPECT_TRUE(std::isfinite(row.ms_on) && row.ms_on >= 0.0) << row.ms_on;
+    EXPECT_TRUE(std::isfinite(row.ms_off) && row.ms_off >= 0.0) << row.ms_off;
     names.insert(row.name);
   }
   for (const char* n : {"skip_empty_tiles", "hierarchical_reject", "trivial_accept", "early_tests", "skip_null_draws",
@@ -204,8 +207,9 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
     const std::vector<std::string> f = split(lines[l], ',');
     ASSERT_EQ(f.size(), header.size()) << lines[l];
     EXPECT_EQ(f[col["image_identical"]], "true") << lines[l];
-    EXPECT_GT(number(f[col["ms_on"]], "ms_on"), 0.0);
-    EXPECT_GT(number(f[col["ratio_off_on"]], "ratio_off_on"), 0.0);
+    EXPECT_GE(number(f[col["ms_on"]], "ms_on"), 0.0);
+    EXPECT_GE(number(f[col["ms_off"]], "ms_off"), 0.0);
+    EXPECT_GE(number(f[col["ratio_off_on"]], "ratio_off_on"), 0.0);
   }
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/skips.md"));
   // The block is one of the sweep's, so --blocks skips is accepted.

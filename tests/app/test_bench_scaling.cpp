@@ -1,7 +1,7 @@
 // `penumbra bench --scaling` (app/bench_scaling.h) on a tiny configuration: a row per chosen
-// algorithm with finite positive figures and the same-bytes check passed, JSON / CSV / Markdown
+// algorithm with finite non-negative figures and the same-bytes check passed, JSON / CSV / Markdown
 // carrying them, the check catching frames that differ, and --threads 1 refused. No timing
-// assertion: the figures depend on the machine.
+// assertion: the figures depend on the machine (a clock too coarse for a tiny frame may read 0).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -53,7 +53,7 @@ Framebuffer rendered(const std::string& algo, int w, int h) {
 
 }  // namespace
 
-TEST(BenchScaling, TinyRunHasARowPerAlgorithmWithPositiveFiguresAndIdenticalFrames) {
+TEST(BenchScaling, TinyRunHasARowPerAlgorithmWithFiniteFiguresAndIdenticalFrames) {
   const app::ScalingOptions o = tiny_options();
   const app::ScalingResult r = app::run_scaling(scene::load_scene("bunny"), o);
   ASSERT_EQ(r.rows.size(), 2u);
@@ -70,7 +70,7 @@ TEST(BenchScaling, TinyRunHasARowPerAlgorithmWithPositiveFiguresAndIdenticalFram
     for (const double v : {row.ms_1t, row.ms_nt, row.min_ms_1t, row.min_ms_nt, row.ratio_median, row.ratio_pairs, row.ratio_min,
                            row.cpu_ms_1t, row.cpu_ms_nt, row.cores_1t, row.cores_nt}) {
       EXPECT_TRUE(std::isfinite(v)) << v;
-      EXPECT_GT(v, 0.0);
+      EXPECT_GE(v, 0.0);
     }
     EXPECT_LE(row.min_ms_1t, row.ms_1t);
     EXPECT_LE(row.min_ms_nt, row.ms_nt);
@@ -83,7 +83,7 @@ TEST(BenchScaling, TinyRunHasARowPerAlgorithmWithPositiveFiguresAndIdenticalFram
     EXPECT_FALSE(j.contains("mismatch"));
     for (const char* k : {"ms_1t", "ms_nt", "ratio_median", "ratio_pairs", "ratio_min", "cpu_ms_1t", "cpu_ms_nt", "cores_1t", "cores_nt"}) {
       ASSERT_TRUE(j.contains(k)) << k;
-      EXPECT_GT(j.at(k).get<double>(), 0.0) << k;
+      EXPECT_GE(j.at(k).get<double>(), 0.0) << k;
     }
     const std::string csv = app::scaling_csv(row);
     EXPECT_EQ(count_of(csv, ','), count_of(app::scaling_csv_header(), ','));

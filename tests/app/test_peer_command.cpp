@@ -90,8 +90,9 @@ TEST(PeerCommand, AlternatesPassesTheSettingsAndParsesThePeer) {
     EXPECT_EQ(r.peer_ms[1], 12.5);
     EXPECT_EQ(r.peer_median_ms, 12.5);
     EXPECT_EQ(r.renderer, "fake gl");
-    EXPECT_GT(r.penumbra_ms[0], 0.0);
-    EXPECT_GT(r.penumbra_ms[1], 0.0);
+    // Penumbra's own times are measured: present and non-negative, not bounded.
+    EXPECT_GE(r.penumbra_ms[0], 0.0);
+    EXPECT_GE(r.penumbra_ms[1], 0.0);
     // Two rounds: the median is their mean; the ratio is the peer's over it.
     const double pen = 0.5 * (r.penumbra_ms[0] + r.penumbra_ms[1]);
     EXPECT_DOUBLE_EQ(r.penumbra_median_ms, pen);
