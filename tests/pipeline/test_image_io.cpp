@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include "testing/golden.h"
@@ -437,22 +435,28 @@ TEST(AtomicWrite, BadArgumentsLeaveAnExistingFileUntouched) {
   EXPECT_TRUE(temp_files_in(dir).empty());
 }
 
-TEST(AtomicWrite, ReadOnlyFolderThrowsAndLeavesNothing) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root ignores folder permissions";
+// The temporary cannot be created (the path the encoder opens fails), for root too: a
+// destination name of 250 bytes is valid, its temporary ("<stem>.tmp<pid>-<n>.png") is over
+// NAME_MAX (255). This replaces a read-only-folder test that root (CI) skipped.
+TEST(AtomicWrite, TemporaryThatCannotBeCreatedThrowsAndKeepsTheOldFile) {
   const fs::path dir = test_dir();
-  const fs::path ro = dir / "read_only";
-  fs::create_directories(ro);
-  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-  const std::string path = (ro / "x.png").string();
-  std::vector<std::uint8_t> px(4, 1);
+  const fs::path dest = dir / (std::string(246, 'x') + ".png");
+  ASSERT_EQ(dest.filename().string().size(), 250u);
+  // The old file is written directly: write_png cannot make a file of this name either.
+  write_bytes(dest, "the old file");
+  std::vector<std::uint8_t> px(4 * 4, 1);
   try {
-    write_png(path, px.data(), 1, 1);
-    ADD_FAILURE() << "expected ImageError";
+    write_png(dest.string(), px.data(), 2, 2);
+    FAIL() << "expected ImageError";
   } catch (const ImageError& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("cannot write PNG '" + dest.string() + "': ", 0), 0u) << e.what();
   }
-  fs::permissions(ro, fs::perms::owner_all);
-  EXPECT_FALSE(fs::exists(path));
+  EXPECT_EQ(read_bytes(dest), "the old file");
+  EXPECT_TRUE(temp_files_in(dir).empty());
+  // The same for a new file: nothing at all is left.
+  const fs::path fresh = dir / (std::string(246, 'y') + ".png");
+  EXPECT_THROW(write_png(fresh.string(), px.data(), 2, 2), ImageError);
+  EXPECT_FALSE(fs::exists(fresh));
   EXPECT_TRUE(temp_files_in(dir).empty());
 }
 
