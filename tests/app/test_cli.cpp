@@ -521,6 +521,18 @@ TEST(CliInfo, MissingUnreadableAndCorruptFiles) {
   EXPECT_EQ(r.out, "");
 }
 
+// README: warnings go to standard error (`penumbra: warning: ...`), and the run goes on.
+TEST(CliInfo, WarningsGoToStandardErrorAndTheRunSucceeds) {
+  const fs::path dir = test_dir();
+  const std::string path = (dir / "empty.gltf").string();
+  write_file(path, R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{}]})");
+  const CliRun r = run({"info", path});
+  EXPECT_EQ(r.code, 0) << describe(r);
+  EXPECT_EQ(r.err, "penumbra: warning: " + path + ": no triangle meshes to draw\n");
+  EXPECT_EQ(r.out.rfind("scene ", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find(": 0 meshes\n"), std::string::npos) << r.out;
+}
+
 TEST(CliInfo, TextDescribesEveryMesh) {
   const CliRun r = run({"info", "sphere"});
   ASSERT_EQ(r.code, 0) << describe(r);
