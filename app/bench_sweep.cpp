@@ -3,6 +3,7 @@
 #include "app/cli_common.h"
 #include "app/bench_sweep.h"
 #include "app/bench_skips.h"
+#include "app/bench_lod.h"
 
 #include <algorithm>
 #include <chrono>
@@ -24,7 +25,7 @@
 namespace penumbra::app {
 
 const std::vector<std::string>& sweep_blocks() {
-  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2", "skips"};
+  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2", "skips", "lod"};
   return k;
 }
 
@@ -273,7 +274,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       ps = std::make_unique<shadows::PreparedScene>(shadows::prepare(sc));
       for (const auto& ob : sc.objects) {
         triangles += ob.mesh.triangle_count();
-        if (ob.casts_shadow) caster_triangles += ob.mesh.triangle_count();
+        if (ob.casts_shadow) caster_triangles += (ob.shadow_mesh ? *ob.shadow_mesh : ob.mesh).triangle_count();   // the LOD casts
       }
     } catch (const std::exception& e) {
       load_failure = std::string("scene '") + plan[i].scene + "' (resolution " + std::to_string(plan[i].scene_resolution) +
@@ -734,9 +735,30 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
 int sweep_command(const SweepOptions& o) {
   // The skips block (app/bench_skips.h) times pairs, not sweep rows: it runs on its own, and
   // the sweep proper only when some other block is wanted.
+  // The lod block (app/bench_lod.h) compares frames, not sweep rows: on its own as well.
   const bool skips = o.blocks.empty() || std::find(o.blocks.begin(), o.blocks.end(), "skips") != o.blocks.end();
-  const bool sweep = o.blocks.empty() || std::any_of(o.blocks.begin(), o.blocks.end(), [](const std::string& b) { return b != "skips"; });
+  const bool lod = o.blocks.empty() || std::find(o.blocks.begin(), o.blocks.end(), "lod") != o.blocks.end();
+  const bool sweep = o.blocks.empty() ||
+                     std::any_of(o.blocks.begin(), o.blocks.end(), [](const std::string& b) { return b != "skips" && b != "lod"; });
   std::size_t failed = 0;
+  if (lod) {
+    const LodResult lr = run_lod(o);
+    const std::vector<std::string> files = write_lod_outputs(o, lr);
+    std::size_t bad = 0;
+    for (const LodRow& row : lr.rows) {
+      if (!row.failure.empty()) {
+        ++bad;
+        std::fprintf(stderr, "penumbra: error: lod %s --resolution %d failed: %s\n", row.algo.c_str(), row.target, row.failure.c_str());
+      } else if (!row.depth_identical) {
+        ++bad;
+        std::fprintf(stderr, "penumbra: error: lod %s --resolution %d: the camera's depth is not the full mesh's\n", row.algo.c_str(), row.target);
+      }
+    }
+    std::printf("penumbra bench: lod block, %zu rows (%zu failed), %.0f s\n", lr.rows.size(), bad, lr.seconds);
+    for (const auto& f : files) std::printf("  wrote %s\n", f.c_str());
+    failed += bad;
+    if (!sweep && !skips) return failed ? 1 : 0;
+  }
   if (skips) {
     const SkipsResult sr = run_skips(o);
     const std::vector<std::string> files = write_skips_outputs(o, sr);

@@ -10,6 +10,8 @@
 //   table-5.2    CPU against GS extrusion, sv-zfail and wedges, builtin and simplified bunny (5.4).
 //   skips        each switchable skip (design contract 4) on and off, alternating, with whether
 //                the image is byte-identical (app/bench_skips.h; skips.csv, skips.md).
+//   lod          shadow-only silhouette LOD: the bunny casting with simplified meshes, its
+//                visibility error against the full caster (app/bench_lod.h; lod.csv, lod.md).
 // A configuration that several blocks share runs once. The ground truth is computed once per
 // distinct input: it is a pure function of (scene, light, camera depth buffer, samples, seed),
 // so the cache key holds the scene instance, the resolution and a 64-bit hash of the depth

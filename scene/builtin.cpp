@@ -72,18 +72,21 @@ void camera(Scene& s, glm::vec3 eye, glm::vec3 target, float near, float far) {
 
 const glm::mat4 I(1.0f);
 
-// `triangles` = 0: the full bunny; otherwise the bunny simplified by meshoptimizer toward that
-// many triangles (the report's second mesh resolution, table 5.2).
+// `triangles` = 0: the full bunny; otherwise the bunny casts its shadow with a mesh simplified
+// by meshoptimizer toward that many triangles (silhouette LOD, report 1.3; the second mesh
+// resolution of table 5.2) and receives light on its full mesh.
 Scene bunny_scene(int triangles) {
   Scene s;
   s.name = "bunny";
   s.objects.push_back(floor_object(40.0f));
   Mesh m = make_bunny_mesh();
+  std::optional<Mesh> lod;
   if (triangles > 0) {
     const float ratio = static_cast<float>(triangles) / static_cast<float>(m.triangle_count());
-    m = simplify_caster(m, ratio).mesh;
+    lod = simplify_caster(m, ratio).mesh;
   }
   s.objects.push_back(caster(std::move(m), I, glm::vec3(0.82f, 0.78f, 0.70f)));
+  s.objects.back().shadow_mesh = std::move(lod);
   camera(s, {1.5f, 6.5f, 13.0f}, {0.0f, 2.0f, 0.0f}, 0.5f, 60.0f);
   point_light(s, {-6.0f, 12.0f, 5.0f}, {0.0f, 2.5f, 0.0f}, 0.3f);
   return s;

@@ -2,6 +2,7 @@
 // Built-in scenes are made here and in builtin.h; glTF loading (gltf.h) fills the same structure.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,10 @@ struct Object {
   glm::mat4 transform{1.0f};
   glm::vec3 albedo{0.8f};
   bool casts_shadow = true;
+  // Shadow-only silhouette LOD (report 1.3): when set, a simplified mesh (scene/simplify.h) that
+  // the shadow passes draw in place of `mesh` (shadow maps, volumes, wedges); the camera's passes
+  // and the ray-traced truth keep `mesh`, so a receiver keeps its full surface.
+  std::optional<Mesh> shadow_mesh{};
 };
 
 struct Camera {

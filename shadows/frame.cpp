@@ -72,9 +72,16 @@ PreparedScene prepare(const scene::Scene& s) {
     d.normal_matrix = glm::inverseTranspose(glm::mat3(o.transform));
     d.albedo = o.albedo;
     d.casts_shadow = o.casts_shadow;
+    if (o.casts_shadow && o.shadow_mesh && !o.shadow_mesh->indices.empty()) {
+      const scene::Mesh& lod = *o.shadow_mesh;
+      for (std::size_t i = 0; i < lod.positions.size(); ++i)
+        d.lod_vertices.push_back({lod.positions[i], i < lod.normals.size() ? lod.normals[i] : glm::vec3(0, 1, 0)});
+      d.lod_indices = lod.indices;
+    }
     if (o.casts_shadow) {
-      const scene::PreparedMesh pm = scene::prepare_mesh(o.mesh);
-      d.adjacency = scene::adjacency_in_mesh_vertices(pm, o.mesh);
+      const scene::Mesh& cm = d.has_lod() ? *o.shadow_mesh : o.mesh;
+      const scene::PreparedMesh pm = scene::prepare_mesh(cm);
+      d.adjacency = scene::adjacency_in_mesh_vertices(pm, cm);
       d.closed = pm.edges.closed();
       d.silhouette_candidates = d.adjacency.size() / 6;
     }

@@ -23,21 +23,44 @@ struct DrawableObject {
   glm::mat3 normal_matrix{1.0f};
   glm::vec3 albedo{0.8f};
   bool casts_shadow = true;
-  // Triangles with adjacency (6 indices each, into `vertices`) for silhouette algorithms,
+  // Shadow-only silhouette LOD (scene::Object::shadow_mesh, report 1.3): the simplified mesh the
+  // shadow passes draw; empty when the object casts with its own mesh. Receivers (view()) keep
+  // `vertices` and `indices`.
+  std::vector<shaders::MeshVertex> lod_vertices;
+  std::vector<std::uint32_t> lod_indices;
+  // Triangles with adjacency (6 indices each, into caster_vertices()) for silhouette algorithms,
   // built for casters only (scene/adjacency.h documents the boundary policy), and whether the
   // mesh is a closed 2-manifold.
   std::vector<std::uint32_t> adjacency;
   bool closed = false;
   std::size_t silhouette_candidates = 0;  // triangles in `adjacency`
 
+  // Bounds of what casts (caster culling, the light's fit, the wedges' extents) still read
+  // `vertices`: meshoptimizer's simplifier collapses edges onto existing vertices, so the LOD's
+  // positions are a subset of the mesh's and its bounds lie within (the culls stay conservative).
+  bool has_lod() const { return !lod_indices.empty(); }
+  // What casts the shadow: the LOD mesh where there is one, else the object's own.
+  const std::vector<shaders::MeshVertex>& caster_vertices() const { return has_lod() ? lod_vertices : vertices; }
+  const std::vector<std::uint32_t>& caster_indices() const { return has_lod() ? lod_indices : indices; }
+
   MeshView<shaders::MeshVertex> adjacency_view() const {
     MeshView<shaders::MeshVertex> m;
-    m.vertices = vertices;
+    m.vertices = caster_vertices();
     m.indices = adjacency;
     m.topology = Topology::TrianglesAdjacency;
     return m;
   }
 
+  // The triangles the shadow-map passes draw (the LOD mesh where there is one).
+  MeshView<shaders::MeshVertex> caster_view() const {
+    MeshView<shaders::MeshVertex> m;
+    m.vertices = caster_vertices();
+    m.indices = caster_indices();
+    m.topology = Topology::Triangles;
+    return m;
+  }
+
+  // The receiver's triangles: the object's full mesh (the camera's passes).
   MeshView<shaders::MeshVertex> view() const {
     MeshView<shaders::MeshVertex> m;
     m.vertices = vertices;

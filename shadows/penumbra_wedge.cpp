@@ -121,7 +121,7 @@ shaders::UmbraSetup umbra_setup(const DrawableObject& o, const ObjectExtent& e, 
   float longest = 0.0f;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6)
     for (std::size_t k = 0; k < 3; ++k) {
-      const glm::vec3 a = o.vertices[o.adjacency[t + 2 * k]].position, b = o.vertices[o.adjacency[t + (2 * k + 2) % 6]].position;
+      const glm::vec3 a = o.caster_vertices()[o.adjacency[t + 2 * k]].position, b = o.caster_vertices()[o.adjacency[t + (2 * k + 2) % 6]].position;
       longest = std::max(longest, glm::length(m * (b - a)));
     }
   const float chord = 1.01f * longest * reach / nearest;
@@ -217,7 +217,7 @@ std::size_t extrude_wedges_cpu(const DrawableObject& o, const shaders::WedgeSetu
   int nclamped = 0;
   std::array<glm::vec3, 6> w;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
-    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[t + k]].position, 1.0f));
     edges += static_cast<std::size_t>(shaders::wedges_of_triangle(
         std::span<const glm::vec3, 6>(w), setup, pass,
         [&](const shaders::WedgeGeometry& g, const shaders::WedgeData& d) {
@@ -259,7 +259,7 @@ std::size_t extrude_umbra_cpu(const DrawableObject& o, const shaders::UmbraSetup
   StripCollector<shaders::UmbraMeshVertex> strips{out};
   std::array<glm::vec3, 6> w;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
-    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[t + k]].position, 1.0f));
     edges += static_cast<std::size_t>(shaders::umbra_volume_of_triangle(
         std::span<const glm::vec3, 6>(w), setup,
         [&](const glm::vec4& p, const glm::vec3& n) { strips.emit({p, n}); }, [&] { strips.end(); }));

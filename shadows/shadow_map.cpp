@@ -120,7 +120,7 @@ void ShadowMapTechnique::render_shadow_map(Pipeline& p, const PreparedScene& s, 
       ++culled_casters_;
       continue;
     }
-    p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
+    p.draw(depth_fb_, st, obj.caster_view(), shaders::ShadowCasterVS{light_.view_projection * obj.model}, shaders::DepthOnlyFS{});
   }
   if (!swap) p.copy_depth(map_, depth_fb_);
   map_holds_depth_ = true;
@@ -177,7 +177,7 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
     p.clear_depth(depth_fb_, 1.0f);
     for (const auto& obj : s.objects) {
       if (!obj.casts_shadow) continue;
-      p.draw(depth_fb_, st, obj.view(), shaders::ShadowCasterVS{proj * view * obj.model}, shaders::DepthOnlyFS{});
+      p.draw(depth_fb_, st, obj.caster_view(), shaders::ShadowCasterVS{proj * view * obj.model}, shaders::DepthOnlyFS{});
     }
     p.copy_depth(cube_.face(f), depth_fb_);
   }

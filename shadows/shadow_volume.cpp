@@ -95,7 +95,7 @@ std::size_t extrude_volume_cpu(const DrawableObject& o, const glm::vec4& light, 
   };
   std::array<glm::vec3, 6> w;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
-    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[t + k]].position, 1.0f));
     edges += static_cast<std::size_t>(shaders::extrude_triangle(std::span<const glm::vec3, 6>(w), light, caps, emit, end));
   }
   return edges;
@@ -105,7 +105,7 @@ VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light) {
   VolumeCount c;
   std::array<glm::vec3, 6> w;
   for (std::size_t t = 0; t + 5 < o.adjacency.size(); t += 6) {
-    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[t + k]].position, 1.0f));
     if (!shaders::faces_light(w[0], w[2], w[4], light)) continue;
     ++c.light_facing;
     for (int e = 0; e < 3; ++e)

@@ -46,7 +46,7 @@ bool wedge_caster_can_reach_view(const DrawableObject& o, const WedgeCasterDraws
   bool reach = false;
   for (std::size_t t = 0; t + 5 < o.adjacency.size() && !reach; t += 6) {
     // World positions exactly as VolumeVS and extrude_*_cpu compute them.
-    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.vertices[o.adjacency[t + k]].position, 1.0f));
+    for (std::size_t k = 0; k < 6; ++k) w[k] = glm::vec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[t + k]].position, 1.0f));
     const std::span<const glm::vec3, 6> tri(w);
     for (const shaders::UmbraPart part : {shaders::UmbraPart::Caps, shaders::UmbraPart::Quads}) {
       if (part == shaders::UmbraPart::Caps && !draws.caps) continue;

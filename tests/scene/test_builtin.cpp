@@ -164,12 +164,19 @@ TEST(Builtin, RefusesUnknownNamesAndBadResolutions) {
 }
 
 // The bunny's second mesh resolution (report table 5.2): meshoptimizer toward the asked triangle
-// count, still closed (its shadow volumes stay exact) and the same 5.0 units tall.
+// count, still closed (its shadow volumes stay exact) and the same 5.0 units tall. It is the
+// shadow-only LOD (report 1.3): the object's own mesh, which receives, stays the full bunny.
 TEST(Builtin, SimplifiedBunnyIsClosedAndKeepsItsSize) {
   const Scene full = make_builtin_scene("bunny");
   const Scene s = make_builtin_scene("bunny", 1000);
   ASSERT_EQ(s.objects.size(), full.objects.size());
-  const MeshInfo m = describe(s.objects.back());
+  EXPECT_FALSE(full.objects.back().shadow_mesh.has_value());
+  ASSERT_TRUE(s.objects.back().shadow_mesh.has_value());
+  EXPECT_EQ(s.objects.back().mesh.positions, full.objects.back().mesh.positions);
+  EXPECT_EQ(s.objects.back().mesh.indices, full.objects.back().mesh.indices);
+  Object lod = s.objects.back();
+  lod.mesh = *lod.shadow_mesh;
+  const MeshInfo m = describe(lod);
   EXPECT_LE(m.triangles, 1000u);
   EXPECT_GE(m.triangles, 900u);
   EXPECT_TRUE(m.closed());
