@@ -34,6 +34,28 @@ void draw_receivers(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const 
     p.draw(fb, st, obj.view(), vs, fs);
   }
 }
+// The point of triangle abc closest to p (Ericson, Real-Time Collision Detection 5.1.5).
+glm::vec3 closest_point_on_triangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+  const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0f && d2 <= 0.0f) return a;
+  const glm::vec3 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0f && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return a + (d1 / (d1 - d3)) * ab;
+  const glm::vec3 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0f && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return a + (d2 / (d2 - d6)) * ac;
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const float denom = 1.0f / (va + vb + vc);
+  if (!std::isfinite(denom)) return a;   // degenerate triangle: a vertex stands for it
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
 }  // namespace
 
 void validate(const ShadowMapSettings& s) {
@@ -151,6 +173,26 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   }
   cube_far_ = std::max(far * 1.01f, 1e-3f);
   cube_near_ = std::max(cube_far_ * 1e-3f, 1e-5f);
+  // PCSS's blocker search covers what the light sees from the receiver down to the nearest
+  // possible blocker (PcssShadow: the fitted near plane). The cube's near plane is far closer
+  // than any caster, so the search starts at the casters' nearest distance along a face's
+  // axis instead: at least their nearest Euclidean distance / sqrt(3) (a point's major-axis
+  // component is at least |d| / sqrt(3)), lowered by 1% for rounding. Only PCSS reads it.
+  cube_search_near_ = cube_near_;
+  if (cfg.filter == ShadowFilter::Pcss) {
+    float nearest = std::numeric_limits<float>::max();
+    for (const auto& obj : s.objects) {
+      if (!obj.casts_shadow) continue;
+      const auto& v = obj.caster_vertices();
+      const auto& idx = obj.caster_indices();
+      for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const glm::vec3 p0(obj.model * glm::vec4(v[idx[t]].position, 1.0f)), p1(obj.model * glm::vec4(v[idx[t + 1]].position, 1.0f)),
+            p2(obj.model * glm::vec4(v[idx[t + 2]].position, 1.0f));
+        nearest = std::min(nearest, glm::length(closest_point_on_triangle(s.light.position, p0, p1, p2) - s.light.position));
+      }
+    }
+    if (std::isfinite(nearest)) cube_search_near_ = std::clamp(0.99f * nearest / std::sqrt(3.0f), cube_near_, cube_far_);
+  }
   const int n = std::min(cfg.resolution, 4096);
   if (cube_.size() != n) cube_ = TextureCube(TextureFormat::Depth32F, n);
   take_back_depth();
@@ -190,10 +232,10 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
   const CameraMatrices cam = f.camera(s.camera);
   bool pyramid = false;
   f.pass("shadow_map", [&] {
+    // Every filter has a cube form (PCSS: shaders::CubePcssShadow), so a point light among the
+    // casters gets the cube map whatever the filter: a single frustum would miss casters.
     used_cube_ = cfg.projection == ShadowProjection::Cube ||
-                 (cfg.projection == ShadowProjection::Auto && cfg.filter != ShadowFilter::Pcss && needs_cube(s.light, caster_bounds(s)));
-    if (used_cube_ && cfg.filter == ShadowFilter::Pcss)
-      throw std::invalid_argument("PCSS with a cube shadow map is not supported: use the frustum projection");
+                 (cfg.projection == ShadowProjection::Auto && needs_cube(s.light, caster_bounds(s)));
     if (used_cube_ && s.light.type != scene::LightType::Point)
       throw std::invalid_argument("a cube shadow map needs a point light");
     // The cube path draws every caster: its reads cross face edges (seamless taps), and a point
@@ -215,8 +257,30 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
       DrawState st;
       st.depth.test = true;
       st.raster.cull = CullMode::Back;
-      shaders::CubeShadow cs{&cube_, s.light.position, cube_near_, cube_far_, cfg.filter != ShadowFilter::Hard,
-                             cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
+      if (cfg.filter == ShadowFilter::Pcss) {
+        shaders::CubePcssShadow pc;
+        pc.map = &cube_;
+        pc.light_position = s.light.position;
+        pc.near = cube_near_;
+        pc.far = cube_far_;
+        pc.search_near = cube_search_near_;
+        pc.light_size = cfg.light_size;
+        pc.blocker_grid = cfg.blocker_grid;
+        pc.filter_grid = cfg.filter_grid;
+        pc.poisson = cfg.poisson;
+        pc.adaptive = cfg.adaptive;
+        pc.seed = cfg.seed;
+        for (const auto& obj : s.objects) {
+          shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
+          shaders::CubePcssLambertFS fs{pc, s.light.position, lc, obj.albedo, s.ambient, lfr};
+          p.draw(fb, st, obj.view(), vs, fs);
+        }
+        return;
+      }
+      // Bilinear taps where the frustum path has them: the Bilinear filter (one tap), and PCF
+      // with --pcf-bilinear; nearest taps otherwise.
+      const bool bilinear = cfg.filter == ShadowFilter::Bilinear || (cfg.filter == ShadowFilter::Pcf && cfg.pcf_bilinear);
+      shaders::CubeShadow cs{&cube_, s.light.position, cube_near_, cube_far_, bilinear, cfg.filter == ShadowFilter::Pcf ? cfg.pcf : 1};
       for (const auto& obj : s.objects) {
         shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
         shaders::CubeShadowedLambertFS fs{cs, s.light.position, lc, obj.albedo, s.ambient, lfr};

@@ -109,6 +109,8 @@ class ShadowMapTechnique {
   std::uint64_t culled_casters() const { return culled_casters_; }
   float cube_near() const { return cube_near_; }
   float cube_far() const { return cube_far_; }
+  // PCSS on the cube map: a lower bound of every caster's depth along a face's axis.
+  float cube_search_near() const { return cube_search_near_; }
 
   // Decides Auto: true when the light's frustum would need more than ~120° of view.
   static bool needs_cube(const scene::Light& l, const scene::Bounds& casters);
@@ -132,6 +134,7 @@ class ShadowMapTechnique {
   bool used_cube_ = false;
   std::uint64_t culled_casters_ = 0;
   float cube_near_ = 0.05f, cube_far_ = 100.0f;
+  float cube_search_near_ = 0.05f;   // PCSS on the cube: the nearest blocker depth (render_cube_map)
 };
 
 // The registry's `--algo shadowmap`, `pcf` and `pcss`: ShadowMapTechnique with the filter fixed

@@ -98,7 +98,7 @@ TEST(LightFacingRejection, ShadowMapFramesIdenticalWithTheSkipOnAndOff) {
   };
   for (const Case& c : {Case{"hard", ShadowFilter::Hard, ShadowProjection::Frustum}, Case{"bilinear", ShadowFilter::Bilinear, ShadowProjection::Frustum},
                         Case{"pcf", ShadowFilter::Pcf, ShadowProjection::Frustum}, Case{"pcss", ShadowFilter::Pcss, ShadowProjection::Frustum},
-                        Case{"cube pcf", ShadowFilter::Pcf, ShadowProjection::Cube}}) {
+                        Case{"cube pcf", ShadowFilter::Pcf, ShadowProjection::Cube}, Case{"cube pcss", ShadowFilter::Pcss, ShadowProjection::Cube}}) {
     auto render = [&](bool reject) {
       ShadowMapSettings cfg;
       cfg.filter = c.filter;

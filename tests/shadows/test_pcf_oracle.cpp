@@ -1,6 +1,6 @@
-// N x N PCF (report 2.2.2) against an oracle computed in the test from the texel values alone:
-// the documented tap placement, the sampler's pinned texel rule (pipeline/sampler.h: nearest
-// floor(u W), bilinear floor(u W - 1/2) with 8-bit weights), the
+// N x N PCF (report 2.2.2) and the cube map's PCF taps against oracles computed in the test from
+// the texel values alone: the documented tap placement, the sampler's pinned texel rule
+// (pipeline/sampler.h: nearest floor(u W), bilinear floor(u W - 1/2) with 8-bit weights), the
 // border (outside the map: depth 1, lit), the clamps of reference and depth to [0, 1], and the
 // comparison rule ref <= depth (a receiver exactly at the stored depth is lit). Nothing here
 // calls the code under test to compute an expected value.
@@ -10,7 +10,13 @@
 #include <set>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "scene/procedural.h"
+#include "scene/scene.h"
+#include "shaders/shadow_cube.h"
 #include "shaders/shadow_map.h"
+#include "shadows/shadow_map.h"
 
 using namespace penumbra;
 
@@ -183,4 +189,151 @@ TEST(PcfOracle, ReceiverExactlyAtTheStoredDepthIsLit) {
   EXPECT_GT(want, 0.0);
   EXPECT_LT(want, 1.0);
   EXPECT_NEAR(pcf(sc), want, 1e-6);
+}
+
+// ---- Cube-map taps ------------------------------------------------------------------------
+
+namespace {
+
+// GL 4.6 table 8.19 written out again: face, sc, tc, ma of a direction (ties to X, then Y).
+struct FaceST {
+  int face;
+  double s, t;
+};
+FaceST face_of(glm::dvec3 d) {
+  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+  if (ax >= ay && ax >= az) return d.x >= 0 ? FaceST{0, 0.5 * (-d.z / ax + 1), 0.5 * (-d.y / ax + 1)} : FaceST{1, 0.5 * (d.z / ax + 1), 0.5 * (-d.y / ax + 1)};
+  if (ay >= az) return d.y >= 0 ? FaceST{2, 0.5 * (d.x / ay + 1), 0.5 * (d.z / ay + 1)} : FaceST{3, 0.5 * (d.x / ay + 1), 0.5 * (-d.z / ay + 1)};
+  return d.z >= 0 ? FaceST{4, 0.5 * (d.x / az + 1), 0.5 * (-d.y / az + 1)} : FaceST{5, 0.5 * (-d.x / az + 1), 0.5 * (-d.y / az + 1)};
+}
+
+constexpr int kCube = 8;
+// Depth of texel (x, y) of face f: distinct per face, in eighths.
+float cube_depth(int f, int x, int y) { return static_cast<float>((x + 2 * y + 3 * f) % 8) / 8.0f + 1.0f / 16.0f; }
+
+TextureCube known_cube() {
+  TextureCube c(TextureFormat::Depth32F, kCube);
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < kCube; ++y)
+      for (int x = 0; x < kCube; ++x) c.face(f).set(x, y, glm::vec4(cube_depth(f, x, y), 0.0f, 0.0f, 1.0f));
+  return c;
+}
+
+// One tap of the cube PCF: nearest or bilinear within the face the direction selects, the
+// face clamped to its edge texels.
+double cube_tap(glm::dvec3 dir, double ref, bool bil) {
+  const FaceST c = face_of(dir);
+  auto lit = [&](int x, int y) {
+    x = std::clamp(x, 0, kCube - 1);
+    y = std::clamp(y, 0, kCube - 1);
+    return ref <= static_cast<double>(cube_depth(c.face, x, y));
+  };
+  if (!bil) return lit(static_cast<int>(std::floor(c.s * kCube)), static_cast<int>(std::floor(c.t * kCube))) ? 1.0 : 0.0;
+  const double su = c.s * kCube - 0.5, sv = c.t * kCube - 0.5;
+  const double fu = std::floor(su), fv = std::floor(sv);
+  const double a = std::min(std::floor((su - fu) * 256.0) / 256.0, 255.0 / 256.0);
+  const double b = std::min(std::floor((sv - fv) * 256.0) / 256.0, 255.0 / 256.0);
+  const int x0 = static_cast<int>(fu), y0 = static_cast<int>(fv);
+  return (lit(x0, y0) ? (1 - a) * (1 - b) : 0) + (lit(x0 + 1, y0) ? a * (1 - b) : 0) + (lit(x0, y0 + 1) ? (1 - a) * b : 0) +
+         (lit(x0 + 1, y0 + 1) ? a * b : 0);
+}
+
+// The cube PCF: N x N taps one texel (2 ma / size) apart in the plane perpendicular to the
+// major axis (tangents: Y for the X faces, else X; then Z, but Y for the Z faces), every tap
+// compared with the receiver's reference.
+double cube_pcf_oracle(glm::dvec3 d, double ref, int n, bool bil) {
+  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+  const int axis = ax >= ay && ax >= az ? 0 : (ay >= az ? 1 : 2);
+  const glm::dvec3 u = axis == 0 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0);
+  const glm::dvec3 v = axis == 2 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+  const double ma = std::max({ax, ay, az}), step = 2.0 * ma / kCube, half = 0.5 * (n - 1);
+  double sum = 0.0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) sum += cube_tap(d + (i - half) * step * u + (j - half) * step * v, ref, bil);
+  return sum / (n * n);
+}
+
+// The reference of a receiver at distance ma along its axis (GL perspective depth, near n, far f).
+double cube_ref(double ma, double n, double f) { return std::clamp(((f + n) / (f - n) - 2 * f * n / ((f - n) * ma)) * 0.5 + 0.5, 0.0, 1.0); }
+
+}  // namespace
+
+// `bilinear` switches the cube PCF's taps between nearest and bilinear compares, each within the
+// face its direction selects: at face centres, at a seam (taps on both faces), at a corner.
+TEST(PcfOracle, CubePcfTapsFollowTheBilinearSwitch) {
+  const TextureCube cube = known_cube();
+  const float near = 0.5f, far = 4.0f;
+  // Receivers at distance ~2 from the light at the origin.
+  const glm::dvec3 dirs[] = {{1.0, 0.13, -0.21}, {-0.3, 1.0, 0.27}, {0.97, 0.05, 0.99},  // X / Z seam
+                             {0.99, -0.98, 0.07},                                         // X / -Y seam
+                             {-0.98, 0.97, -0.99},                                        // corner
+                             {0.11, -0.23, -1.0}};
+  int differ = 0, cases = 0;
+  for (const glm::dvec3 dir : dirs)
+    for (double dist : {1.7, 2.3}) {
+      const glm::dvec3 d = glm::normalize(dir) * dist;
+      const double ma = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+      const double ref = cube_ref(ma, near, far);
+      for (int n : {1, 2, 3, 4})
+        for (bool bil : {false, true}) {
+          shaders::CubeShadow cs{&cube, glm::vec3(0.0f), near, far, bil, n};
+          const double want = cube_pcf_oracle(d, ref, n, bil);
+          EXPECT_NEAR(cs(glm::vec3(d)), want, 1e-5) << "dir (" << d.x << ", " << d.y << ", " << d.z << ") n " << n << " bilinear " << bil;
+          ++cases;
+        }
+      for (int n : {1, 3}) differ += std::abs(cube_pcf_oracle(d, ref, n, true) - cube_pcf_oracle(d, ref, n, false)) > 0.01;
+    }
+  EXPECT_EQ(cases, 96);
+  // The switch matters at many of these points (by more than 0.01; measured: 10 of 24).
+  EXPECT_GE(differ, 8);
+}
+
+// Through the technique: `--pcf-bilinear` reaches the cube map. Without it every tap is one
+// nearest compare, so 3 x 3 PCF visibilities are multiples of 1/9 (within rounding of the
+// mean); with it the 8-bit bilinear weights give other fractions, and the frames differ.
+TEST(PcfOracle, CubeMapHonoursPcfBilinear) {
+  scene::Scene s;
+  s.objects.push_back({scene::make_plane(20.0f, 4), glm::mat4(1.0f), glm::vec3(0.8f), false});
+  for (int k = 0; k < 6; ++k) {
+    const float a = 6.2831853f * static_cast<float>(k) / 6.0f;
+    s.objects.push_back({scene::make_sphere(0.4f, 24, 12), glm::translate(glm::mat4(1.0f), glm::vec3(2.0f * std::cos(a), 1.0f, 2.0f * std::sin(a))),
+                         glm::vec3(0.5f), true});
+  }
+  s.light.type = scene::LightType::Point;
+  s.light.position = glm::vec3(0.0f, 1.5f, 0.0f);
+  s.camera.eye = glm::vec3(0.0f, 9.0f, 6.0f);
+  s.camera.target = glm::vec3(0.0f);
+  const shadows::PreparedScene ps = shadows::prepare(s);
+  auto render = [&](bool bil) {
+    shadows::ShadowMapSettings cfg;
+    cfg.filter = shadows::ShadowFilter::Pcf;
+    cfg.projection = shadows::ShadowProjection::Cube;
+    cfg.resolution = 128;
+    cfg.pcf = 3;
+    cfg.pcf_bilinear = bil;
+    Pipeline p(PipelineOptions{.threads = 2});
+    Framebuffer fb = shadows::make_frame_buffer(160, 120);
+    shadows::FrameOptions fo;
+    fo.width = 160;
+    fo.height = 120;
+    shadows::PassTimes t;
+    shadows::ShadowMapTechnique tech;
+    tech.render(p, fb, ps, cfg, fo, t);
+    EXPECT_TRUE(tech.used_cube());
+    return fb.color(1).floats();
+  };
+  const std::vector<float> nearest = render(false), bil = render(true);
+  ASSERT_EQ(nearest.size(), bil.size());
+  int partial_nearest = 0, off_ninths_nearest = 0, off_ninths_bil = 0, differ = 0;
+  for (std::size_t i = 0; i < nearest.size(); ++i) {   // R32F: one float a pixel
+    const auto off_ninths = [](float v) { return std::abs(v * 9.0f - std::round(v * 9.0f)) > 1e-4f; };
+    partial_nearest += nearest[i] > 0.0f && nearest[i] < 1.0f;
+    off_ninths_nearest += off_ninths(nearest[i]);
+    off_ninths_bil += off_ninths(bil[i]);
+    differ += nearest[i] != bil[i];
+  }
+  EXPECT_GT(partial_nearest, 50);      // the frame has PCF edges
+  EXPECT_EQ(off_ninths_nearest, 0);    // nearest taps: k / 9
+  EXPECT_GT(off_ninths_bil, 20);       // bilinear taps: weighted fractions
+  EXPECT_GT(differ, 50);
 }
