@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "app/bench_lod.h"
 #include "app/bench_skips.h"
 #include "app/bench_sweep.h"
 #include "pipeline/image_io.h"
@@ -210,4 +211,38 @@ TEST(BenchQuick, SkipsBlockRowsPresentAndImagesIdentical) {
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/skips.md"));
   // The block is one of the sweep's, so --blocks skips is accepted.
   EXPECT_NO_THROW(app::sweep_plan(o));
+}
+
+// The lod block (shadow-only silhouette LOD): one row per algorithm and LOD target, the camera's
+// depth the full mesh's in each, the cast shadow (floor) changed by little, written to lod.csv
+// and lod.md.
+TEST(BenchQuick, LodBlockRowsKeepTheCameraDepthAndMeasureTheError) {
+  app::SweepOptions o;
+  o.quick = true;
+  o.width = 96;
+  o.height = 72;
+  o.blocks = {"lod"};
+  o.algorithms = {"pcf", "sv-zfail"};
+  o.out_dir = testkit::output_path("bench_quick_lod");
+  o.log = nullptr;
+  std::filesystem::remove_all(o.out_dir);
+  const app::LodResult r = app::run_lod(o);
+  app::write_lod_outputs(o, r);
+  ASSERT_EQ(r.rows.size(), 2 * app::lod_targets(true).size());
+  for (const auto& row : r.rows) {
+    SCOPED_TRACE(row.algo + " " + std::to_string(row.target));
+    EXPECT_TRUE(row.failure.empty()) << row.failure;
+    EXPECT_TRUE(row.depth_identical);
+    EXPECT_LE(row.caster_triangles, static_cast<std::size_t>(row.target));
+    EXPECT_EQ(row.full_triangles, 3674u);
+    EXPECT_GT(row.floor.pixels, 1000u);
+    EXPECT_GT(row.self.pixels, 100u);
+    EXPECT_EQ(row.floor.pixels + row.self.pixels, row.error.pixels);
+    EXPECT_GT(row.error.mae, 0.0);     // the LOD casts
+    EXPECT_LT(row.floor.mae, 0.01);
+  }
+  const std::vector<std::string> lines = lines_of(o.out_dir + "/lod.csv");
+  ASSERT_EQ(lines.size(), r.rows.size() + 1);
+  EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/lod.md"));
+  EXPECT_NO_THROW(app::sweep_plan(o));   // --blocks lod is accepted
 }
