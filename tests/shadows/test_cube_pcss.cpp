@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -150,13 +151,16 @@ struct Frame {
   float search_near = 0.0f;
 };
 
-Frame render(const PreparedScene& ps, ShadowFilter filter, ShadowProjection proj) {
+Frame render(const PreparedScene& ps, ShadowFilter filter, ShadowProjection proj, int threads = 2, bool poisson = false,
+             bool adaptive = false) {
   ShadowMapSettings cfg;
   cfg.filter = filter;
   cfg.projection = proj;
   cfg.resolution = 512;
   cfg.light_size = 2.0f * ps.light.radius;
-  Pipeline p(PipelineOptions{.threads = 2});
+  cfg.poisson = poisson;
+  cfg.adaptive = adaptive;
+  Pipeline p(PipelineOptions{.threads = threads});
   Framebuffer fb = make_frame_buffer(kW, kH);
   FrameOptions fo;
   fo.width = kW;
@@ -263,4 +267,25 @@ TEST(CubePcss, TheFrustumProjectionMissesCastersOfTheRing) {
     missed += vis_at(f, pixel_of(ps, glm::vec3(7.5f * std::cos(a), 0.0f, 7.5f * std::sin(a)))) > 0.5f;
   }
   EXPECT_GT(missed, 0);
+}
+
+// Design contract 1 for the cube PCSS, with the per-pixel rotated Poisson taps and the adaptive
+// kernel: the same bytes at 1 and 3 threads; and those variants keep every caster's umbra and
+// the light between casters.
+TEST(CubePcss, PoissonAndAdaptiveSameBytesForAnyThreadCount) {
+  const PreparedScene ps = prepare(ring_scene(0.15f));
+  for (const bool adaptive : {false, true}) {
+    SCOPED_TRACE(adaptive ? "poisson + adaptive" : "poisson");
+    const Frame a = render(ps, ShadowFilter::Pcss, ShadowProjection::Auto, 1, true, adaptive);
+    const Frame b = render(ps, ShadowFilter::Pcss, ShadowProjection::Auto, 3, true, adaptive);
+    ASSERT_TRUE(a.cube);
+    EXPECT_EQ(a.fb.color(0).rgba8(), b.fb.color(0).rgba8());
+    ASSERT_EQ(a.vis.size(), b.vis.size());
+    EXPECT_EQ(std::memcmp(a.vis.data(), b.vis.data(), a.vis.size() * sizeof(float)), 0);
+    for (int k = 0; k < kCasters; ++k) {
+      const float t = 6.2831853f * static_cast<float>(k) / static_cast<float>(kCasters);
+      EXPECT_EQ(vis_at(a, pixel_of(ps, glm::vec3(6.0f * std::cos(t), 0.0f, 6.0f * std::sin(t)))), 0.0f) << k;
+      EXPECT_EQ(vis_at(a, pixel_of(ps, glm::vec3(6.0f * std::cos(t + 0.3927f), 0.0f, 6.0f * std::sin(t + 0.3927f)))), 1.0f) << k;
+    }
+  }
 }
