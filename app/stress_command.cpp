@@ -236,6 +236,7 @@ struct TruthResult {
   std::size_t lit_truth = 0, acne = 0;            // truth 1 (lit, receiving) and the test < 0.5 there
   std::size_t dark_truth = 0, leak = 0;           // truth 0 and the test > 0.5 there
   std::vector<float> truth;
+  shadows::ErrorMetrics region;                   // soft: over the penumbra region
 };
 
 void write_grey_png(const std::string& path, const std::vector<float>& v, int w, int h) {
@@ -266,6 +267,9 @@ TruthResult compare_truth(const StressPoint& pt, const shadows::PreparedScene& p
   r.truth = truth.visibility;
   const float* test = fb.color(1).floats().data();
   r.m = shadows::compare_visibility(test, truth.visibility.data(), mask, pt.width, pt.height);
+  if (soft)
+    r.region = shadows::compare_visibility(test, truth.visibility.data(), shadows::penumbra_mask(truth, fb.depth_data().data()),
+                                           pt.width, pt.height);
   for (int y = 0; y < pt.height; ++y)
     for (int x = 0; x < pt.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * pt.width + x;
@@ -379,8 +383,10 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
           res.notes.push_back("acne: " + fmt("%.1f", 100.0 * double(tr.acne) / double(tr.lit_truth)) + " % of lit pixels shadowed");
         if (tr.dark_truth && tr.leak * 100 > tr.dark_truth)
           res.notes.push_back("leak: " + fmt("%.1f", 100.0 * double(tr.leak) / double(tr.dark_truth)) + " % of shadowed pixels lit");
-      } else if (tr.m.mae > 0.05) {
-        res.notes.push_back("mae " + fmt("%.3f", tr.m.mae) + " against the area-light truth");
+      } else {
+        res.penumbra_error = tr.region;
+        if (auto f = penumbra_region_failure(algo, pt.label, tr.region)) res.failures.push_back(*f);
+        if (tr.m.mae > 0.05) res.notes.push_back("mae " + fmt("%.3f", tr.m.mae) + " against the area-light truth");
       }
     } catch (const std::exception& e) {
       res.failures.push_back(std::string("truth threw: ") + e.what());
@@ -671,6 +677,41 @@ StressTable depth_study(bool quick, int threads, const std::vector<std::string>&
 
 }  // namespace
 
+double penumbra_region_bound(const std::string& algo, const std::string& point) {
+  // Where the truth itself is off, no bound: at near = 0.0001 (depth reconstruction) and scale
+  // 0.001 (the shadow-ray offset) even 64-sample accumulation is off by 0.47 and 0.29 there.
+  if (point == "near=0.0001" || point == "0.001") return -1.0;
+  // The full and the quick matrix's largest region errors (2026-12-21, 64-ray truth) + 20 % +
+  // 0.01, per technique, with the points that need more named: the wedges' T-junction box
+  // (0.22: silhouette edges split at T-junctions), the light straight overhead (0.17); PCSS
+  // at an edge of three triangles (0.47), the light near the casters (0.32), the camera close
+  // (0.25) and the light overhead (0.24). A lost penumbra is off by 0.25 or more.
+  struct Exception {
+    const char* algo;
+    const char* point;
+    double bound;
+  };
+  static const Exception exceptions[] = {
+      {"wedges", "zero-area", 0.27},     {"wedges", "t-junction-open", 0.27}, {"wedges", "elevation=90", 0.21},
+      {"pcss", "three-triangle-edge", 0.57}, {"pcss", "distance=1.15", 0.40}, {"pcss", "close", 0.31},
+      {"pcss", "elevation=90", 0.30},
+  };
+  for (const Exception& e : exceptions)
+    if (algo == e.algo && point == e.point) return e.bound;
+  if (algo == "wedges") return 0.15;
+  if (algo == "pcss") return 0.27;
+  if (algo == "accum") return 0.15;
+  return -1.0;
+}
+
+std::optional<std::string> penumbra_region_failure(const std::string& algo, const std::string& point,
+                                                   const shadows::ErrorMetrics& region) {
+  const double bound = penumbra_region_bound(algo, point);
+  if (bound < 0.0 || region.pixels < kMinPenumbraPixels || region.mae <= bound) return std::nullopt;   // NaN fails
+  return "truth: penumbra-region mae " + fmt("%.3f", region.mae) + " over " + std::to_string(region.pixels) +
+         " px is above the bound " + fmt("%.3f", bound);
+}
+
 bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p) {
   const scene::Light& l = s.light;
   const bool directional = l.type == scene::LightType::Directional;
@@ -883,6 +924,10 @@ std::string stress_json(const StressReport& r) {
       j["mae"] = x.error->mae;
       j["max_err"] = x.error->max_err;
       j["pixels"] = x.error->pixels;
+    }
+    if (x.penumbra_error) {
+      j["penumbra_mae"] = x.penumbra_error->mae;
+      j["penumbra_pixels"] = x.penumbra_error->pixels;
     }
     o << j.dump() << "\n";
   }

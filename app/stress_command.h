@@ -71,6 +71,9 @@ struct StressResult {
   double ms = 0.0;                      // the main render
   bool zpass_valid = false;
   std::optional<shadows::ErrorMetrics> error;
+  // Soft techniques: the error over the penumbra region (shadows::penumbra_mask), which must
+  // stay within penumbra_region_bound(algo).
+  std::optional<shadows::ErrorMetrics> penumbra_error;
   bool ok() const { return failures.empty(); }
 };
 
@@ -106,6 +109,19 @@ StressReport run_stress(const StressOptions& o);
 std::string stress_markdown(const StressReport& r, const std::string& command);
 std::string stress_text(const StressReport& r);
 std::string stress_json(const StressReport& r);
+
+// The largest penumbra-region mean error (shadows::penumbra_mask, at least 50 pixels) a stress
+// point `point` (its label) of a soft technique may have against the 64-ray area-light truth:
+// above it the run fails. Negative: not checked (hard techniques, and the points where the
+// truth itself is off). Derived from the matrix's own measurement (bench/RESULTS.md,
+// "Penumbra-region error").
+double penumbra_region_bound(const std::string& algo, const std::string& point);
+// Fewer penumbra pixels than this say too little about a penumbra to fail a point.
+inline constexpr std::size_t kMinPenumbraPixels = 50;
+// The failure of a point whose region error (at least kMinPenumbraPixels, a bound to check) is
+// above the bound or not finite; nothing otherwise.
+std::optional<std::string> penumbra_region_failure(const std::string& algo, const std::string& point,
+                                                   const shadows::ErrorMetrics& region);
 
 // Geometry helpers, public for the tests.
 // True when the segment from p towards the light (to the light position, or to infinity for a

@@ -3,6 +3,8 @@
 // report formats.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -117,6 +119,43 @@ TEST(StressGeometry, ZPassValidityOfCameraPoints) {
 // The time limit belongs to the command: without one (0, the tests' form) no "time:" failure can
 // arise whatever the machine's load; with one, a run past it fails naming the limit. A limit of
 // a microsecond is past for any render, so the outcome does not depend on how fast this machine is.
+// Soft techniques fail a point whose penumbra-region error passes the bound (issue 24: the
+// matrix fails on the accuracy bounds, not only notes them).
+TEST(StressPenumbra, RegionErrorAboveTheBoundFailsThePoint) {
+  shadows::ErrorMetrics m;
+  m.pixels = 200;
+  m.mae = penumbra_region_bound("wedges", "base") + 0.01;
+  const auto f = penumbra_region_failure("wedges", "base", m);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->rfind("truth: penumbra-region mae ", 0), 0u) << *f;
+  m.mae = penumbra_region_bound("wedges", "base");
+  EXPECT_FALSE(penumbra_region_failure("wedges", "base", m).has_value());
+  m.mae = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(penumbra_region_failure("accum", "base", m).has_value());
+  m.mae = 0.9;
+  m.pixels = kMinPenumbraPixels - 1;   // too few pixels to judge
+  EXPECT_FALSE(penumbra_region_failure("pcss", "base", m).has_value());
+  m.pixels = 1000;
+  EXPECT_FALSE(penumbra_region_failure("pcss", "near=0.0001", m).has_value());   // the truth is off there
+  EXPECT_FALSE(penumbra_region_failure("sv-zfail", "base", m).has_value());      // hard: checked otherwise
+  EXPECT_TRUE(penumbra_region_failure("pcss", "base", m).has_value());
+  EXPECT_GT(penumbra_region_bound("pcss", "three-triangle-edge"), penumbra_region_bound("pcss", "base"));
+  // And the matrix measures the region for every soft technique on a point that has one.
+  const auto pts = stress_matrix(true);
+  int measured = 0;
+  for (const auto& pt : pts) {
+    if (pt.label != "long-edges") continue;
+    for (const char* a : {"wedges", "pcss", "accum"}) {
+      const StressResult r = run_stress_point(pt, a, 2);
+      ASSERT_TRUE(r.penumbra_error.has_value()) << a;
+      EXPECT_GE(r.penumbra_error->pixels, kMinPenumbraPixels) << a;
+      EXPECT_LE(r.penumbra_error->mae, penumbra_region_bound(a, pt.label)) << a;
+      ++measured;
+    }
+  }
+  EXPECT_EQ(measured, 3);
+}
+
 TEST(StressTimeLimit, OnlyAGivenLimitFailsARun) {
   const auto pts = stress_matrix(true);
   ASSERT_FALSE(pts.empty());
