@@ -117,10 +117,11 @@ std::size_t extrude_volume_per_triangle(const DrawableObject& o, const glm::vec4
 std::size_t extrude_volume_from_edges(const DrawableObject& o, const glm::vec4& light, shaders::Caps caps, std::vector<glm::vec4>& out,
                                       std::vector<std::uint8_t>* front_cap) {
   // World positions of the vertices the caster's triangles and edges name, once each.
-  std::vector<glm::vec3> world(o.vertices.size());
-  std::vector<std::uint8_t> used(o.vertices.size(), 0);
+  const std::vector<shaders::MeshVertex>& vertices = o.caster_vertices();
+  std::vector<glm::vec3> world(vertices.size());
+  std::vector<std::uint8_t> used(vertices.size(), 0);
   const auto place = [&](std::uint32_t v) {
-    if (!used[v]) { used[v] = 1; world[v] = glm::vec3(o.model * glm::vec4(o.vertices[v].position, 1.0f)); }
+    if (!used[v]) { used[v] = 1; world[v] = glm::vec3(o.model * glm::vec4(vertices[v].position, 1.0f)); }
   };
   for (std::uint32_t v : o.caster_triangles) place(v);
   for (std::uint32_t v : o.edges.ends) place(v);   // the first mesh vertex at an end's position may be another triangle's

@@ -221,11 +221,13 @@ TEST(ShadowVolume, HierarchicalRejectionLeavesStencilUnchanged) {
 #include "shadows/shadow_map.h"
 
 TEST(ShadowVolume, CpuEqualsGsOnBunnyFenceTorus) {
-  // Report 4.4: the geometry shader and the CPU find the same silhouettes and extrude the same
-  // quads, so the stencil masks agree bit for bit, for both counting methods.
-  for (const char* name : {"bunny", "fence", "torus"}) {
+  // Report 4.4: the geometry shader (per triangle, from adjacency) and the CPU (from the edge
+  // list) find the same silhouettes and extrude the same quads, so the stencil masks agree bit
+  // for bit, for both counting methods; also with a shadow-only LOD caster (resolution 1000).
+  for (const char* name : {"bunny", "fence", "torus", "bunny-lod"}) {
     SCOPED_TRACE(name);
-    const PreparedScene ps = prepare(scene::make_builtin_scene(name));
+    const bool lod = std::string(name) == "bunny-lod";
+    const PreparedScene ps = prepare(lod ? scene::make_builtin_scene("bunny", 1000) : scene::make_builtin_scene(name));
     for (auto counting : {VolumeCounting::ZFail, VolumeCounting::ZPass}) {
       ShadowVolumeSettings cpu, gs;
       cpu.counting = gs.counting = counting;
@@ -236,7 +238,11 @@ TEST(ShadowVolume, CpuEqualsGsOnBunnyFenceTorus) {
       EXPECT_EQ(a.stats.silhouette_edges, b.stats.silhouette_edges);
       EXPECT_GT(a.stats.silhouette_edges, 0u);
     }
-    // With the camera outside every volume (the built-in views are), z-pass equals z-fail.
+    // With the camera outside every volume (the built-in views are), z-pass equals z-fail. Not
+    // with a shadow-only LOD: its volume's front caps are not the surface the camera sees, so
+    // z-fail shadows the parts of the full bunny inside the simplified one (LOD self-shadowing,
+    // 396 px here) where z-pass, without caps, does not.
+    if (lod) continue;
     ShadowVolumeSettings zp, zf;
     zp.counting = VolumeCounting::ZPass;
     const SvFrame a = render_sv(ps, zp, 160, 120), b = render_sv(ps, zf, 160, 120);
@@ -547,6 +553,7 @@ TEST(ShadowVolume, EdgeListVolumeHasTheGeometryShadersTriangles) {
   };
   std::vector<PreparedScene> scenes;
   for (const char* name : {"bunny", "fence", "torus"}) scenes.push_back(prepare(scene::make_builtin_scene(name)));
+  scenes.push_back(prepare(scene::make_builtin_scene("bunny", 1000)));   // a shadow-only LOD caster (own vertices)
   scenes.push_back(prepare(box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, 1, 0), false)).s));
   scenes.push_back(prepare(box_scene(faces_by_normal(scene::make_box_faceted(glm::vec3(1.0f, 0.5f, 1.0f)), glm::vec3(0, -1, 0), true)).s));
   int casters = 0, two_sided = 0;
@@ -570,7 +577,7 @@ TEST(ShadowVolume, EdgeListVolumeHasTheGeometryShadersTriangles) {
           EXPECT_TRUE(sorted(a, ca) == sorted(b, cb));
         }
     }
-  EXPECT_EQ(casters, 5);   // bunny, fence, torus, and the two open ones
+  EXPECT_EQ(casters, 6);   // bunny, fence, torus, the LOD bunny and the two open ones
   EXPECT_EQ(two_sided, 2);
 }
 
