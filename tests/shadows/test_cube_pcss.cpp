@@ -17,23 +17,15 @@
 #include "shaders/shadow_cube.h"
 #include "shadows/shadow_map.h"
 #include "testing/golden.h"
+#include "tests/support/cube_face_oracle.h"
 
 using namespace penumbra;
 using namespace penumbra::shadows;
 
 namespace {
 
-// GL 4.6 table 8.19 again, in double: face and (s, t) of a direction (ties to X, then Y).
-struct FaceST {
-  int face;
-  double s, t;
-};
-FaceST face_of(glm::dvec3 d) {
-  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-  if (ax >= ay && ax >= az) return d.x >= 0 ? FaceST{0, 0.5 * (-d.z / ax + 1), 0.5 * (-d.y / ax + 1)} : FaceST{1, 0.5 * (d.z / ax + 1), 0.5 * (-d.y / ax + 1)};
-  if (ay >= az) return d.y >= 0 ? FaceST{2, 0.5 * (d.x / ay + 1), 0.5 * (d.z / ay + 1)} : FaceST{3, 0.5 * (d.x / ay + 1), 0.5 * (-d.z / ay + 1)};
-  return d.z >= 0 ? FaceST{4, 0.5 * (d.x / az + 1), 0.5 * (-d.y / az + 1)} : FaceST{5, 0.5 * (-d.x / az + 1), 0.5 * (-d.y / az + 1)};
-}
+using testing_support::FaceST;
+using testing_support::face_of;
 
 double persp_depth(double z, double n, double f) { return std::clamp(((f + n) / (f - n) - 2 * f * n / ((f - n) * z)) * 0.5 + 0.5, 0.0, 1.0); }
 double persp_linear(double d, double n, double f) { return 2 * f * n / (f + n - (2 * d - 1) * (f - n)); }

@@ -17,6 +17,7 @@
 #include "shaders/shadow_cube.h"
 #include "shaders/shadow_map.h"
 #include "shadows/shadow_map.h"
+#include "tests/support/cube_face_oracle.h"
 
 using namespace penumbra;
 
@@ -195,17 +196,8 @@ TEST(PcfOracle, ReceiverExactlyAtTheStoredDepthIsLit) {
 
 namespace {
 
-// GL 4.6 table 8.19 written out again: face, sc, tc, ma of a direction (ties to X, then Y).
-struct FaceST {
-  int face;
-  double s, t;
-};
-FaceST face_of(glm::dvec3 d) {
-  const double ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-  if (ax >= ay && ax >= az) return d.x >= 0 ? FaceST{0, 0.5 * (-d.z / ax + 1), 0.5 * (-d.y / ax + 1)} : FaceST{1, 0.5 * (d.z / ax + 1), 0.5 * (-d.y / ax + 1)};
-  if (ay >= az) return d.y >= 0 ? FaceST{2, 0.5 * (d.x / ay + 1), 0.5 * (d.z / ay + 1)} : FaceST{3, 0.5 * (d.x / ay + 1), 0.5 * (-d.z / ay + 1)};
-  return d.z >= 0 ? FaceST{4, 0.5 * (d.x / az + 1), 0.5 * (-d.y / az + 1)} : FaceST{5, 0.5 * (-d.x / az + 1), 0.5 * (-d.y / az + 1)};
-}
+using testing_support::FaceST;
+using testing_support::face_of;
 
 constexpr int kCube = 8;
 // Depth of texel (x, y) of face f: distinct per face, in eighths.
