@@ -172,7 +172,7 @@ struct PipelineOptions {
   // the tiles of a draw heaviest first (estimated from their bins: pixels of the primitives'
   // bounds plus 64 per entry) instead of in row order. Off: with 32x32 sub-tiles the profile's
   // 2-thread estimate was equal or worse than row order for every algorithm (the estimate
-  // does not see the fragment shader's cost; bench/RESULTS.md, issue 8 thread scaling).
+  // does not see the fragment shader's cost; bench/RESULTS.md, thread scaling).
   bool largest_tiles_first = false;
   // Scheduling only, not a skip: with 2 or more threads, rasterize each 64x64 tile as four
   // 32x32 tasks (finer load balance; pixels are rasterized identically).
@@ -181,8 +181,8 @@ struct PipelineOptions {
   // its own contiguous band of the (row-order) work list, cut by estimated cost, and only then
   // steals from the far end of the other bands. So a screen band stays with one thread draw
   // after draw and its depth / colour lines stay in that core's caches: with tiles handed out
-  // in plain order, two threads on two cores of this VM spent 1.3x the CPU of one thread for
-  // the same frame (two threads pinned to one core: 1.04x; bench/RESULTS.md, issue 8 target 3).
+  // in plain order, two threads on two cores spent more CPU than one thread for the same
+  // frame (bench/RESULTS.md, the thread-scaling sections).
   // Ignored with largest_tiles_first.
   bool tile_affinity = true;
 };
@@ -335,9 +335,9 @@ class Pipeline {
 
   // Frame work outside draws that splits into disjoint pieces (clears, the display resolve of
   // shadows::resolve_display): f(i) for every i in [0, n) on this pipeline's threads; the
-  // caller's result must not depend on which thread runs which i. At 1920x1080 the clears and
-  // the resolve were 9 % of a 1-thread sv-zpass frame and serial (bench/RESULTS.md, thread
-  // scaling outside the draw). `profile_as`: the draw_profile phase its tasks are counted in.
+  // caller's result must not depend on which thread runs which i. Full-frame clears and the
+  // resolve were a serial part of the frame before (bench/RESULTS.md, thread scaling outside
+  // the draw). `profile_as`: the draw_profile phase its tasks are counted in.
   void parallel_for(std::size_t n, const std::function<void(std::size_t)>& f, draw_profile::Phase profile_as);
   // glClear as a command of the context: Framebuffer::clear_* with the rows spread over the
   // pipeline's threads; the same bytes, and the same touched-tile bookkeeping.
@@ -539,7 +539,7 @@ struct FragmentStage {
   // the output index a constant (a fold over kOutputs, not a loop to `targets`): so GCC keeps
   // the shader's returned colours in registers, where a loop indexed at run time made it store
   // the shader's FragmentOutput to the stack and load it back as a whole (a store-forwarding
-  // stall after every lit-pass shader call: ~25 % of fragment_impl's samples; issue 8).
+  // stall after every lit-pass shader call).
   template <int T>
   PENUMBRA_HOT_INLINE void write_output(int x, int y, const glm::vec4& c) {
     if (ColorTarget* ct = color_target[T])
@@ -819,7 +819,7 @@ PENUMBRA_HOT_INLINE unsigned quad_lanes(const TriangleSetup& s, const std::int64
   return mask;
 }
 
-// Coverage of one 8x8 block at once (issue 8): the rows of the quad-aligned block at
+// Coverage of one 8x8 block at once: the rows of the quad-aligned block at
 // (qx0, qy0) = (bx0 & ~1, by0 & ~1) as 8-bit masks, bit i = pixel qx0 + i.
 //
 // Precision argument (32-bit steps inside a block, as llvmpipe's lp_rast_tri does): at the
@@ -1291,7 +1291,7 @@ void raster_triangle_rect(const RasterTriangle<V>& t, int bx0, int by0, int bx1,
   constexpr std::int64_t P = kSubPixelScale;
   if constexpr (kFull) {
     // Its own loop, not the shared one below with block = false: with that, GCC 12 stopped
-    // inlining the fragment stage here (+4% instructions on large shaded triangles).
+    // inlining the fragment stage here (bench/RESULTS.md).
     const int qx0 = bx0 & ~1, qy0 = by0 & ~1;
     std::int64_t row[3];
     for (int k = 0; k < 3; ++k) row[k] = s.edge(k, centre_fixed(qx0), centre_fixed(qy0));
@@ -1638,7 +1638,7 @@ DrawStats Pipeline::draw_impl(Framebuffer& fb, const DrawState& st, const MeshVi
 
   // --- Rasterization and fragment work, one tile (or one sub-tile) per task.
   // With several threads each 64x64 tile is split into kSplit x kSplit sub-tiles of 32x32: a
-  // draw ends when its last task does, and the profile of issue 8 (bench/RESULTS.md) showed
+  // draw ends when its last task does, and the profile in bench/RESULTS.md showed
   // whole tiles leave a thread idle for up to one heavy tile's time per draw. A sub-tile
   // boundary is a multiple of 32, hence of the 8x8 blocks and 2x2 quads, so every pixel is
   // rasterized exactly as in its whole tile, by one task walking the bins in submission order.

@@ -1,4 +1,4 @@
-// Where a draw's and a frame's wall time goes, serial against parallel (issue 8 target 3): a
+// Where a draw's and a frame's wall time goes, serial against parallel: a
 // compile-time switch, off by default, that costs nothing when off. Configure with
 // -DCMAKE_CXX_FLAGS=-DPENUMBRA_DRAW_PROFILE=1 to accumulate steady_clock phases of every
 // Pipeline::draw, every clear and display resolve, and every bench frame in the process and
@@ -24,7 +24,7 @@ inline constexpr bool kEnabled = PENUMBRA_DRAW_PROFILE != 0;
 // Phases of Pipeline::draw_impl in order. Serial phases run on the calling thread only;
 // for the parallel ones `busy` sums the time each task ran, so wall * threads - busy is the
 // time a thread had nothing to do (load imbalance, wake-up latency).
-// After the draw's phases, the frame's (session 5): framebuffer clears, the display resolve
+// After the draw's phases, the frame's: framebuffer clears, the display resolve
 // of shadows::resolve_display, and whole bench frames (app/bench_command.cpp); what a frame
 // spends outside these is the techniques' own CPU work (volume extrusion, wedge set-up, copies).
 enum Phase : int { kAssembly, kSlots, kVertex, kFrontEnd, kBinning, kWorkList, kRaster, kTotal,

@@ -106,7 +106,7 @@ class Framebuffer {
   void clear_depth(float d, const DrawState* state = nullptr, const ParallelFor* par = nullptr);
   void clear_stencil(std::uint8_t s, const DrawState* state = nullptr, const ParallelFor* par = nullptr);
 
-  // Clearing only what was touched (issue 8; off by default, a switch of design contract 4).
+  // Clearing only what was touched (off by default, a switch of design contract 4).
   // The framebuffer always keeps, per attachment, which 64x64 tiles may differ from the value
   // of its last full clear (whole buffer, all channels); with the switch on, a full clear to
   // that same value rewrites only those tiles, with the same bytes as a whole clear. Pipeline::
@@ -183,14 +183,14 @@ inline bool to_unorm8x4_scalar(const float c[4], std::uint8_t out[4]) {
   return nan;
 }
 
-// The same four conversions in one SSE2 register (issue 8: the per-channel branches of the
-// scalar form were ~5 % of a pcf frame). Each lane runs exactly to_unorm8's IEEE operations:
-// MAXPS(f, 0) returns its second operand, +0, unless f > 0 (so NaN and -0 give +0, as
-// `f > 0 ? .. : 0`); MINPS(c, 1) returns c exactly when c < 1; then one MULPS by 255 and one
+// The same four conversions in one SSE2 register (the per-channel branches of the scalar
+// form cost a measurable part of a pcf frame, bench/RESULTS.md). Each lane runs exactly to_unorm8's
+// IEEE operations: MAXPS(f, 0) returns its second operand, +0, unless f > 0 (so NaN and -0 give +0,
+// as `f > 0 ? .. : 0`); MINPS(c, 1) returns c exactly when c < 1; then one MULPS by 255 and one
 // ADDPS of 0.5 (no fusion: separate instructions, -ffp-contract=off elsewhere), and CVTTPS2DQ
 // truncates like the scalar cast (the value is in [0.5, 255.5], so 0..255 and both packs are
-// exact). NaN is found by an unordered self-compare, as c != c. test_framebuffer checks the
-// two forms byte for byte on random, special and boundary values.
+// exact). NaN is found by an unordered self-compare, as c != c. test_framebuffer checks the two
+// forms byte for byte on random, special and boundary values.
 PENUMBRA_HOT_INLINE bool to_unorm8x4(const float c[4], std::uint8_t out[4]) {
 #if defined(__SSE2__)
   const __m128 v = _mm_loadu_ps(c);

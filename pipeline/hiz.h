@@ -1,4 +1,4 @@
-// Hierarchical depth (issue 8): per 8x8 block of the depth buffer its minimum and maximum,
+// Hierarchical depth: per 8x8 block of the depth buffer its minimum and maximum,
 // so a triangle whose depth range over a block lies wholly behind (or wholly in front of) it
 // is decided for the whole block without per-fragment work, when that outcome changes nothing.
 //

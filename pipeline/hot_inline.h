@@ -2,7 +2,7 @@
 #pragma once
 
 // GCC and Clang otherwise keep depth_stencil_test, write_color and ColorTarget::store out of
-// line in large draw loops (a call per fragment and target; bench/RESULTS.md, issue 8). It
+// line in large draw loops (a call per fragment and target; bench/RESULTS.md). It
 // also keeps prefetch-only helpers alive: GCC 12 deletes calls of an out-of-line function
 // whose only effect is __builtin_prefetch.
 #if defined(__GNUC__)

@@ -78,7 +78,7 @@ struct Float {
   Float() = default;
   // Broadcast, as GLSL's float -> vec: a move of s's bits into every lane (0 + s would turn
   // -0 into +0). Spelled as a splat: GCC 12 compiled the element loop into one insert per lane
-  // through memory, 22 % of the PCF lit pass's instructions (callgrind, bench/RESULTS.md).
+  // through memory, a large share of the PCF lit pass's instructions (bench/RESULTS.md).
   Float(float s) {   // NOLINT
 #if defined(__SSE2__)
     if constexpr (N % 4 == 0) {

@@ -4,8 +4,8 @@
 // Indices are handed out band first: worker w takes [n*w/W, n*(w+1)/W) from its front, then
 // steals from the back of the other bands. Consecutive indices (neighbouring rows, tiles,
 // primitives) so stay with one thread loop after loop and their cache lines with one core:
-// with plain first-come order, two threads on two cores spent 1.3x the CPU of one thread on
-// the same frame (bench/RESULTS.md, issue 8 target 3).
+// with plain first-come order, two threads on two cores spent more CPU than one thread on
+// the same frame (bench/RESULTS.md).
 #pragma once
 
 #include <atomic>

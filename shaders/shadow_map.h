@@ -505,7 +505,7 @@ struct PcfShadow {
 // target records 0. With `reject_facing_away` the shadow lookup is not made for those
 // fragments; without it the lookup runs and its value is dropped: the same bytes either way.
 // `n` is the interpolated normal, flipped for back faces (two-sided lighting).
-// Forced inline (issue 8): out of line, its FragmentOutput went back through memory, written
+// Forced inline: out of line, its FragmentOutput went back through memory, written
 // here by narrow stores and read by the pipeline as whole vec4s, a store-forwarding stall per
 // fragment; inlined, the colours stay in registers up to the target stores.
 template <class Lookup>

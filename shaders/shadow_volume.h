@@ -48,8 +48,8 @@ struct ClipSpaceVS {
 // Front caps lie on the caster's light-facing triangles. Where such a triangle is seen from
 // behind, at the caster's camera silhouette, its cap can interpolate an ulp in front of the
 // visible triangle it lies behind (a depth tie below float resolution); z-fail then does not
-// count it and the pixel counts -1 (issue 9: 1 pixel of the stress matrix's 1001x733 base scene;
-// regression test StressMatrix.ZPassEqualsZFailAtTheCameraSilhouetteTie). Exactly, a front cap
+// count it and the pixel counts -1 (found by the stress matrix; regression test
+// StressMatrix.ZPassEqualsZFailAtTheCameraSilhouetteTie). Exactly, a front cap
 // is never in front of the visible surface of a closed caster, so the cap is pushed back by a
 // constant window depth: clip z += 2 * offset * w moves z / w by 2 * offset, window z by offset
 // (2^-22: 4 ulps of depth in [0.5, 1), above the few-ulp rounding of two interpolations). Side

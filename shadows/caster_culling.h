@@ -1,4 +1,4 @@
-// Culling of casters whose shadow cannot reach the view (issue 8, design contract 4: a skip
+// Culling of casters whose shadow cannot reach the view (design contract 4: a skip
 // with the image unchanged). A caster's shadow volume is the region its mesh sweeps away from
 // the light to infinity; when that region lies strictly outside one of the camera frustum's
 // finite planes (near, left, right, bottom, top), none of its volume triangles can produce a

@@ -30,7 +30,7 @@
 //   origin = p + (eps + below) * n,  eps = 1e-4 * max(1, max|p_i|) + 4 * |p(d + ulp) - p|,
 // below = max(0, n . (hit - p)) with `hit` the camera ray's hit (0 without one): the
 // rasterized depth is the plane of the snapped vertices, at grazing angles tens of depth ulps
-// behind the true surface, so p may lie under it (issue 9);
+// behind the true surface, so p may lie under it;
 // n the unit geometric normal facing the camera, found by tracing the camera ray of the pixel
 // into the same scene (accepted when the hit lies within 1e-3 of the ray length + 16 depth
 // ulps of p; otherwise - a silhouette pixel the rasterizer and the ray tracer assign to

@@ -1,4 +1,4 @@
-// Caster culling for the shadow-map pass (issue 8 target 5, design contract 4): a caster is left
+// Caster culling for the shadow-map pass (design contract 4): a caster is left
 // out of the map only when no texel it could write is ever read by a fragment of the lit pass in
 // the viewport, so every texel that is read holds the same depth and the image is unchanged.
 //

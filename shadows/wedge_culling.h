@@ -1,4 +1,4 @@
-// Caster culling for penumbra wedges (issue 8 target 5, design contract 4): a caster's umbra
+// Caster culling for penumbra wedges (design contract 4): a caster's umbra
 // volumes and wedges are not drawn when none of their primitives can produce a fragment in the
 // viewport. The proof is about the geometry, not the shadow: the sum of a caster's wedge terms is
 // not exactly zero in float away from its penumbra, so "its shadow misses the view" would change
