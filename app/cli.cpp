@@ -26,6 +26,7 @@
 #include "app/peer_command.h"
 #include "app/stress_command.h"
 #include "app/cli_common.h"
+#include "app/pass_dump.h"
 #include "app/render_algo.h"
 #include "pipeline/draw.h"
 #include "pipeline/image_io.h"
@@ -66,6 +67,7 @@ struct RenderArgs {
   app::AlgoArgs algo;
   std::string visibility;   // R32F EXR of the visibility term
   std::string stencil;      // the stencil buffer as a picture
+  std::string dump_passes;  // a folder: every pass's pictures and index.html (app/pass_dump.h)
   bool stats = false;
 };
 
@@ -159,8 +161,22 @@ int run_render(const RenderArgs& a) {
   fo.height = r.height;
   shadows::PassTimes times;
   app::FrameStats stats;
+  std::optional<app::PassDump> dump;
+  if (!a.dump_passes.empty()) {
+    dump.emplace(a.dump_passes, fb, app::plot::kDefaultFont);
+    fo.observer = &*dump;
+  }
   app::render_algorithm(pipeline, fb, ps, sc, a.algo, fo, times, stats);
   write_png(a.out, fb.color(0));
+  if (dump) {
+    const shadows::TechniqueInfo* t = shadows::find_technique(a.algo.algo);
+    std::string title = "scene " + sc.name + ", " + std::to_string(r.width) + "x" + std::to_string(r.height);
+    for (const auto& [flag, v] : a.algo.knobs.all()) title += ", " + flag + " " + shadows::knob_text(v);
+    const std::vector<std::string> files = dump->finish(fb, *t, title);
+    for (const auto& w : dump->warnings()) std::fprintf(stderr, "penumbra: warning: %s\n", w.c_str());
+    std::fprintf(stderr, "penumbra render: %zu pictures of %zu passes and %s\n", dump->pictures().size(), t->passes.size(),
+                 files.back().c_str());
+  }
   if (!a.visibility.empty()) write_exr(a.visibility, fb.color(1));
   if (!a.stencil.empty()) shadows::write_stencil_png(a.stencil, fb);
   if (a.stats) {
@@ -379,6 +395,10 @@ int penumbra::app::run_cli(int argc, char** argv) {
   app::add_algo_options(render, ra.algo);
   render->add_option("--visibility", ra.visibility, "Also write the visibility term as an R32F EXR");
   render->add_option("--stencil", ra.stencil, "Also write the stencil buffer as a PNG (green 0, red non-zero)");
+  render->add_option("--dump-passes", ra.dump_passes,
+                     "Also write, after each pass, pictures of the buffers it changed (depth, stencil counts, visibility, "
+                     "shadow map, radiance, colour) and DIR/index.html, a contact sheet of them")
+      ->type_name("DIR");
   render->add_flag("--stats", ra.stats, "Print one JSON line: total_ms, <pass>_ms and the technique's counts");
 
   BenchArgs ba;

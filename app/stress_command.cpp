@@ -26,7 +26,7 @@
 #include "app/bench_command.h"
 #include "pipeline/image_io.h"
 #include "scene/procedural.h"
-#include "shaders/shadow_volume.h"
+#include "shaders/shadow_volume_shaders.h"
 #include "shadows/area_light.h"
 #include "shadows/ground_truth.h"
 #include "shadows/shadow_map.h"

@@ -1,8 +1,8 @@
 // A min/max pyramid of a depth texture (levels from 2x2 texels up): a conservative range of
 // the depths of any texel rectangle in at most kSpan x kSpan reads, so PCSS can prove that a
-// whole filter footprint is lit or blocked without running the filter (shaders/pcss.h).
+// whole filter footprint is lit or blocked without running the filter (shaders/pcss_shaders.h).
 //
-// Ranges are of clamp(d, 0, 1), the value the shadow compare reads (shadow_map.h). min and
+// Ranges are of clamp(d, 0, 1), the value the shadow compare reads (shadow_map_shaders.h). min and
 // max are exact operations (no rounding) and Depth32F texels are never NaN (texture.h), so a
 // node's range is exactly the range of its texels, and the build is deterministic whatever
 // the order. A query answered from nodes covers a superset of the rectangle: its min is <= the

@@ -6,7 +6,7 @@
 
 #include "pipeline/sampler.h"
 #include "pipeline/texture.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/frame_skeleton.h"
 
 namespace penumbra::shadows {
@@ -150,9 +150,9 @@ TechniqueInfo accumulation_technique() {
   return describe<AccumTechnique>(
       "accum", "N hard shadows from stratified points of the area light (2.3.3)",
       {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth | kStencil},
-      {{"depth_prepass", "depth and the ambient term"},
-       {"samples", "per point light: its volumes (or shadow map) and 1/N added to the visibility where lit"},
-       {"lit", "the light's centre times the accumulated visibility, then the display resolve"}});
+      {{"depth_prepass", "depth and the ambient term", "2.3.3"},
+       {"samples", "per point light: its volumes (or shadow map) and 1/N added to the visibility where lit", "2.3.3"},
+       {"lit", "the light's centre times the accumulated visibility, then the display resolve", "2.3.3"}});
 }
 
 }  // namespace penumbra::shadows

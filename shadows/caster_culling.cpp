@@ -40,7 +40,7 @@ bool volume_can_reach_view(const BoundingSphere& b, const glm::vec4& light, cons
   const glm::dvec4 planes[5] = {row(3) + row(0), row(3) - row(0), row(3) + row(1), row(3) - row(1), row(3) + row(2)};
   const glm::dvec3 l(light);
   const double lw = light.w;
-  // Extrusion direction of a point q: q w - l (shaders/shadow_volume.h extrude_to_infinity).
+  // Extrusion direction of a point q: q w - l (shaders/shadow_volume_shaders.h extrude_to_infinity).
   // Over the sphere: e = (c w - l) + w u, |u| <= r.
   const glm::dvec3 e_centre = b.centre * lw - l;
   const double e_radius = lw * b.radius;

@@ -114,6 +114,24 @@ struct PassTimes {
   double total() const;
 };
 
+// Sees a frame's passes as they end (`penumbra render --dump-passes`): after each pass the frame
+// buffer it rendered into, and the technique's own buffers (its shadow map, a reduced visibility
+// buffer) by name. Called outside the passes' timed spans and never writes to what it is shown,
+// so a frame rendered with an observer has the bytes and the pass times of one without.
+class PassObserver {
+ public:
+  virtual ~PassObserver() = default;
+  virtual void after_pass(const std::string& pass, const Framebuffer& fb) = 0;
+  // A depth texture (a shadow map, a cube map's face) the pass wrote, called `what`.
+  virtual void show_depth(const std::string& pass, const std::string& what, const Texture2D& depth) {
+    (void)pass, (void)what, (void)depth;
+  }
+  // A frame buffer of the technique's own that the pass rendered into instead of the frame's.
+  virtual void show_buffer(const std::string& pass, const std::string& what, const Framebuffer& fb) {
+    (void)pass, (void)what, (void)fb;
+  }
+};
+
 struct FrameOptions {
   int width = 640, height = 480;
   glm::vec4 clear_color{0.55f, 0.62f, 0.70f, 1.0f};
@@ -121,6 +139,8 @@ struct FrameOptions {
   // own render targets rewrite, on a full clear, only the 64x64 tiles written since the last
   // full clear to the same value (Framebuffer::set_clear_touched_only); the same bytes.
   bool clear_touched_only = true;
+  // Not owned; nullptr: no one watches (the frame is the same either way).
+  PassObserver* observer = nullptr;
 };
 
 // What every technique does first with the caller's frame buffer: applies the options' switches.

@@ -48,19 +48,30 @@ class FrameSkeleton {
   // the clear colour, visibility to 1 (where fb has it), radiance to 0, depth to 1, stencil to 0.
   void clear(unsigned targets);
 
-  // Runs f() as the pass `name`: its wall-clock time is appended to the frame's PassTimes.
+  // Runs f() as the pass `name`: its wall-clock time is appended to the frame's PassTimes; then
+  // the options' observer, if any, sees the frame buffer.
   template <class F>
   void pass(const std::string& name, F&& f) {
     const Clock::time_point t0 = Clock::now();
     std::forward<F>(f)();
     times_.ms.emplace_back(name, ms_since(t0));
+    if (o_.observer) o_.observer->after_pass(name, fb_);
   }
-  // The same, timing into `ms` (added to), for a pass split over several lights or samples.
+  // The same, timing into `ms` (added to), for a pass split over several lights or samples;
+  // the observer sees each part under `name`.
   template <class F>
-  void time_into(double& ms, F&& f) {
+  void time_into(double& ms, const std::string& name, F&& f) {
     const Clock::time_point t0 = Clock::now();
     std::forward<F>(f)();
     ms += ms_since(t0);
+    if (o_.observer) o_.observer->after_pass(name, fb_);
+  }
+  // Shows the observer a buffer of the technique's own that pass `pass` wrote.
+  void show_depth(const std::string& pass, const std::string& what, const Texture2D& depth) const {
+    if (o_.observer) o_.observer->show_depth(pass, what, depth);
+  }
+  void show_buffer(const std::string& pass, const std::string& what, const Framebuffer& fb) const {
+    if (o_.observer) o_.observer->show_buffer(pass, what, fb);
   }
   // Appends a pass time measured elsewhere.
   void add_pass(const std::string& name, double ms) { times_.ms.emplace_back(name, ms); }

@@ -276,7 +276,7 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
   scene_.sx = 2.0f / static_cast<float>(f.width());
   scene_.sy = 2.0f / static_cast<float>(f.height());
 
-  // Report 3.2.1: the z-fail volumes of the light centre, V = 1 - count (shaders/penumbra_wedge.h),
+  // Report 3.2.1: the z-fail volumes of the light centre, V = 1 - count (shaders/penumbra_wedge_shaders.h),
   // extruded only to where they leave the scene's box (umbra_setup). When the eye (with its near
   // plane) is provably outside every volume the same count is taken z-pass, which needs no caps
   // and whose quad fragments behind the scene fail the early depth test.
@@ -342,8 +342,8 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
       if (zpass && part == shaders::UmbraPart::Caps) continue;
       setup.part = part;
       const DrawState& st = part == shaders::UmbraPart::Caps ? caps : quads;
-      const auto build = [&](std::vector<shaders::UmbraMeshVertex>& out) {
-        const std::size_t edges = extrude_umbra_cpu(obj, setup, out);
+      const auto build = [&](ExtrudedMesh<shaders::UmbraMeshVertex>& out) {
+        const std::size_t edges = extrude_umbra_cpu(obj, setup, out.vertices);
         if (part == shaders::UmbraPart::Quads) stats_.silhouette_edges += edges;
       };
       const shaders::UmbraVS cpu_vs{cam.view_projection};
@@ -397,34 +397,23 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
     st.depth.func = outside ? CompareFunc::LEqual : CompareFunc::GEqual;
     st.raster.cull = outside ? CullMode::Back : CullMode::Front;
     std::uint64_t drawn = 0;
-    if (cfg.extrusion == Extrusion::Cpu) {
-      cpu_vertices_.clear();
-      cpu_indices_.clear();
-      for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
-        const auto& obj = s.objects[oi];
-        if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
-        extrude_wedges_cpu(obj, setup, pass, cpu_vertices_, cpu_indices_, &drawn, &stats_.wedges_clamped);
-      }
-      if (!cpu_indices_.empty()) {
-        MeshView<shaders::WedgeMeshVertex> m;
-        m.vertices = cpu_vertices_;
-        m.indices = cpu_indices_;
-        const DrawStats ds = p.draw(f, st, m, shaders::WedgeVS{cam.view_projection}, fs);
-        stats_.wedge_fragments += ds.fragments;
-        stats_.wedge_fragments_shaded += ds.fragments_shaded;
-      }
-    } else {
-      for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
-        const auto& obj = s.objects[oi];
-        if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
-        std::atomic<std::uint64_t> clamped{0};
-        const DrawStats ds = p.draw(f, st, obj.adjacency_view(), shaders::VolumeVS{obj.model, cam.view_projection},
-                                    shaders::PenumbraWedgeGS{cam.view_projection, setup, pass, &clamped}, fs);
+    for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
+      const auto& obj = s.objects[oi];
+      if (!obj.casts_shadow || obj.adjacency.empty() || culled_[oi]) continue;
+      std::atomic<std::uint64_t> clamped{0};
+      const DrawStats ds = draw_extruded(
+          p, f, st, cfg.extrusion, obj, cpu_wedges_,
+          [&](ExtrudedMesh<shaders::WedgeMeshVertex>& cpu) {
+            extrude_wedges_cpu(obj, setup, pass, cpu.vertices, cpu.indices, &drawn, &stats_.wedges_clamped);
+          },
+          shaders::WedgeVS{cam.view_projection}, shaders::VolumeVS{obj.model, cam.view_projection},
+          shaders::PenumbraWedgeGS{cam.view_projection, setup, pass, &clamped}, fs);
+      if (cfg.extrusion == Extrusion::Gs) {
         stats_.wedges_clamped += clamped.load();
         drawn += ds.gs_vertices_emitted / static_cast<std::uint64_t>(shaders::kWedgeStripVertices);
-        stats_.wedge_fragments += ds.fragments;
-        stats_.wedge_fragments_shaded += ds.fragments_shaded;
       }
+      stats_.wedge_fragments += ds.fragments;
+      stats_.wedge_fragments_shaded += ds.fragments_shaded;
     }
     stats_.wedges += drawn;
     if (!outside) stats_.wedges_near_eye += drawn;
@@ -463,10 +452,12 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
   eye_margin_ = 1.01f * s.camera.near * std::sqrt(1.0f + tan_half * tan_half * (1.0f + aspect * aspect));
 
   f.pass("umbra", [&] { umbra_pass(p, *vf, s, light, cam, cfg); });
+  if (scaled) f.show_buffer("umbra", "reduced visibility buffer", *vf);
   f.pass("wedges", [&] {
     wedge_passes(p, *vf, s, light, cam, cfg);
     raw_ = vf->color(1).floats();
   });
+  if (scaled) f.show_buffer("wedges", "reduced visibility buffer", *vf);
 
   f.pass("lit", [&] {
     WedgeLitFS fs;
@@ -525,10 +516,10 @@ TechniqueInfo penumbra_wedge_technique() {
   return describe<WedgeTechnique>(
       "wedges", "penumbra wedges, soft shadow volumes for spherical and rectangular lights (3.2, 4.5)",
       {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth},
-      {{"depth_prepass", "depth only (also into the reduced visibility buffer)"},
-       {"umbra", "the light centre's z-fail volumes counted into the visibility, V = 1 - count"},
-       {"wedges", "per silhouette edge a wedge adding the signed light coverage"},
-       {"lit", "visibility clamped to [0, 1], lighting, display resolve"}});
+      {{"depth_prepass", "depth only (also into the reduced visibility buffer)", "3.2.4"},
+       {"umbra", "the light centre's z-fail volumes counted into the visibility, V = 1 - count", "3.2, 2.3.2"},
+       {"wedges", "per silhouette edge a wedge adding the signed light coverage", "3.2.2 to 3.2.4; 4.5 (GS)"},
+       {"lit", "visibility clamped to [0, 1], lighting, display resolve", "3.2"}});
 }
 
 }  // namespace penumbra::shadows

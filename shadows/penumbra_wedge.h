@@ -13,7 +13,7 @@
 #include <glm/vec2.hpp>
 
 #include "pipeline/draw.h"
-#include "shaders/penumbra_wedge.h"
+#include "shaders/penumbra_wedge_shaders.h"
 #include "shadows/area_light.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_volume.h"
@@ -136,9 +136,8 @@ class PenumbraWedgeTechnique {
   PenumbraWedgeStats stats_;
   Framebuffer vis_fb_;
   std::unique_ptr<CoverageTable> table_;
-  std::vector<shaders::WedgeMeshVertex> cpu_vertices_;
-  std::vector<std::uint32_t> cpu_indices_;
-  std::vector<shaders::UmbraMeshVertex> cpu_umbra_;
+  ExtrudedMesh<shaders::WedgeMeshVertex> cpu_wedges_;
+  ExtrudedMesh<shaders::UmbraMeshVertex> cpu_umbra_;
   std::vector<float> raw_, umbra_;
   int vis_w_ = 0, vis_h_ = 0;
   float eye_margin_ = 0.0f;

@@ -8,9 +8,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "shaders/pcss.h"
-#include "shaders/shadow_cube.h"
-#include "shaders/shadow_map.h"
+#include "shaders/pcss_shaders.h"
+#include "shaders/shadow_cube_shaders.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/shadow_map_culling.h"
 #include "shadows/frame_skeleton.h"
 
@@ -248,6 +248,12 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
     pyramid = !used_cube_ && cfg.filter == ShadowFilter::Pcss && cfg.early_outs;
     if (pyramid) pyramid_.build(map_);
   });
+  if (used_cube_) {
+    static const char* const kFaces[6] = {"cube face +x", "cube face -x", "cube face +y", "cube face -y", "cube face +z", "cube face -z"};
+    for (int i = 0; i < 6; ++i) f.show_depth("shadow_map", kFaces[i], cube_.face(i));
+  } else {
+    f.show_depth("shadow_map", "shadow map", map_);
+  }
 
   f.pass("lit", [&] {
     f.clear(kColor | kVisibility | kDepth);
@@ -346,21 +352,21 @@ class MapTechnique final : public TechniqueWith<ShadowMapSettings> {
   float light_size_ = ShadowMapSettings{}.light_size;
 };
 
-std::vector<PassInfo> map_passes() {
-  return {{"shadow_map", "depth from the light into the shadow map (a cube map for a point light among the casters)"},
-          {"lit", "clear, then the lit pass comparing each fragment with the map"}};
+std::vector<PassInfo> map_passes(const char* lit_section) {
+  return {{"shadow_map", "depth from the light into the shadow map (a cube map for a point light among the casters)", "2.2"},
+          {"lit", "clear, then the lit pass comparing each fragment with the map", lit_section}};
 }
 
 }  // namespace
 
 TechniqueInfo shadow_map_technique() {
-  return describe<MapTechnique<ShadowFilter::Hard>>("shadowmap", "depth map from the light, one compare (2.2)", {}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Hard>>("shadowmap", "depth map from the light, one compare (2.2)", {}, map_passes("2.2"));
 }
 TechniqueInfo pcf_technique() {
-  return describe<MapTechnique<ShadowFilter::Pcf>>("pcf", "N x N box of compares with receiver-plane depth bias (2.2.2)", {}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Pcf>>("pcf", "N x N box of compares with receiver-plane depth bias (2.2.2)", {}, map_passes("2.2.2"));
 }
 TechniqueInfo pcss_technique() {
-  return describe<MapTechnique<ShadowFilter::Pcss>>("pcss", "blocker search, eq. 3.1 penumbra, variable PCF (3.1)", {.soft = true}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Pcss>>("pcss", "blocker search, eq. 3.1 penumbra, variable PCF (3.1)", {.soft = true}, map_passes("3.1, eq. 3.1"));
 }
 
 }  // namespace penumbra::shadows

@@ -96,7 +96,7 @@ double shadow_map_read_reach(const ShadowMapSettings& cfg, const LightView& ligh
       reach = 0.5 * (cfg.pcf - 1) + 1.0;
       break;
     case ShadowFilter::Pcss: {
-      // shaders/pcss.h, with d_r = max(receiver light depth, n) and n, e the view's near plane and
+      // shaders/pcss_shaders.h, with d_r = max(receiver light depth, n) and n, e the view's near plane and
       // extent. Blocker search: taps within half the search width w (grid offsets
       // ((i + 1/2) / G - 1/2) w, Poisson points of the unit disk times w / 2), each the nearest
       // texel. Perspective: w = size (d_r - n) / d_r / (2 e n) < size / (2 e n). Orthographic:

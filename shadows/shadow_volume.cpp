@@ -6,7 +6,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "shaders/shadow_volume.h"
+#include "shaders/shadow_volume_shaders.h"
 #include "shadows/caster_culling.h"
 #include "shadows/frame_skeleton.h"
 
@@ -216,7 +216,8 @@ void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const 
     }
     const DrawStats ds = draw_extruded(
         p, fb, st, cfg.extrusion, obj, cpu_volume_,
-        [&](std::vector<glm::vec4>& out) {
+        [&](ExtrudedMesh<glm::vec4>& cpu) {
+          std::vector<glm::vec4>& out = cpu.vertices;
           cpu_front_cap_.clear();
           stats_.silhouette_edges += extrude_volume_from_edges(obj, light, caps, out, &cpu_front_cap_);
           // To clip space on the CPU with the geometry shader's arithmetic (shaders::volume_clip,
@@ -249,8 +250,8 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   double volumes_ms = 0.0, lit_ms = 0.0;
   for (std::size_t li = 0; li < lights.size(); ++li) {
     const glm::vec4 lh = homogeneous_light(lights[li]);
-    f.time_into(volumes_ms, [&] { stencil_volumes(p, fb, s, lh, cam, cfg); });
-    f.time_into(lit_ms, [&] {
+    f.time_into(volumes_ms, "volumes", [&] { stencil_volumes(p, fb, s, lh, cam, cfg); });
+    f.time_into(lit_ms, "lit", [&] {
       DrawState st;
       st.depth.test = true;
       st.depth.write = false;
@@ -269,7 +270,7 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
     });
   }
   f.add_pass("volumes", volumes_ms);
-  f.time_into(lit_ms, [&] { f.resolve(); });
+  f.time_into(lit_ms, "lit", [&] { f.resolve(); });
   f.add_pass("lit", lit_ms);
 }
 
@@ -302,9 +303,11 @@ class VolumeTechnique final : public TechniqueWith<ShadowVolumeSettings> {
 
 TechniqueInfo shadow_volume_technique(VolumeCounting counting) {
   const TechniqueTraits traits{.exact = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth | kStencil};
-  const std::vector<PassInfo> passes = {{"depth_prepass", "depth and the ambient term"},
-                                        {"volumes", "the light's volumes counted in the stencil buffer"},
-                                        {"lit", "the direct light where the count is 0, then the display resolve"}};
+  const bool zfail = counting == VolumeCounting::ZFail;
+  const std::vector<PassInfo> passes = {
+      {"depth_prepass", "depth and the ambient term", "2.3"},
+      {"volumes", "the light's volumes counted in the stencil buffer", zfail ? "2.3.2, eq. 2.3, fig. 2.6; 4.4 (GS)" : "2.3, fig. 2.6; 4.4 (GS)"},
+      {"lit", "the direct light where the count is 0, then the display resolve", "2.3"}};
   if (counting == VolumeCounting::ZPass)
     return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes);
   return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)", traits, passes);

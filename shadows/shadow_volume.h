@@ -11,7 +11,7 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
-#include "shaders/shadow_volume.h"
+#include "shaders/shadow_volume_shaders.h"
 #include "shadows/frame.h"
 #include "shadows/settings.h"
 #include "shadows/technique.h"
@@ -52,20 +52,33 @@ inline const KnobList<ShadowVolumeSettings>& shadow_volume_knobs() {
   return k;
 }
 
-// The one CPU-or-GS switch of extruded geometry (shadow volumes, the wedges' umbra volumes): on
-// the CPU, `build(cpu)` fills `cpu` (cleared first) with one caster's triangles in the geometry
-// shader's order, drawn through `cpu_vs`; in the geometry stage, the caster's adjacency is drawn
-// through `vs` and `gs`. Both give the same triangles in the same order. An empty CPU build draws
-// nothing.
+// Extruded geometry built on the CPU: a triangle list, indexed when `indices` is non-empty.
+template <class V>
+struct ExtrudedMesh {
+  std::vector<V> vertices;
+  std::vector<std::uint32_t> indices;
+  void clear() {
+    vertices.clear();
+    indices.clear();
+  }
+  bool empty() const { return vertices.empty(); }
+};
+
+// The one CPU-or-GS switch of extruded geometry (shadow volumes, the wedges and their umbra
+// volumes): on the CPU, `build(cpu)` fills `cpu` (cleared first) with one caster's triangles in
+// the geometry shader's order, drawn through `cpu_vs`; in the geometry stage, the caster's
+// adjacency is drawn through `vs` and `gs`. Both give the same triangles in the same order. An
+// empty CPU build draws nothing.
 template <class V, class Build, class CpuVS, class VS, class GS, class FS>
 DrawStats draw_extruded(Pipeline& p, Framebuffer& fb, const DrawState& st, Extrusion how, const DrawableObject& obj,
-                        std::vector<V>& cpu, Build&& build, const CpuVS& cpu_vs, const VS& vs, const GS& gs, const FS& fs) {
+                        ExtrudedMesh<V>& cpu, Build&& build, const CpuVS& cpu_vs, const VS& vs, const GS& gs, const FS& fs) {
   if (how == Extrusion::Gs) return p.draw(fb, st, obj.adjacency_view(), vs, gs, fs);
   cpu.clear();
   build(cpu);
   if (cpu.empty()) return {};
   MeshView<V> m;
-  m.vertices = cpu;
+  m.vertices = cpu.vertices;
+  m.indices = cpu.indices;
   return p.draw(fb, st, m, cpu_vs, fs);
 }
 
@@ -76,7 +89,7 @@ struct ShadowVolumeStats {
   std::uint64_t culled_casters = 0;   // casters whose volume was skipped (cull_casters)
 };
 
-// The homogeneous light position (see shaders/shadow_volume.h).
+// The homogeneous light position (see shaders/shadow_volume_shaders.h).
 glm::vec4 homogeneous_light(const scene::Light& l);
 
 // The camera with an infinite far plane (eq. 2.3): used by every pass of the technique so the
@@ -101,7 +114,7 @@ CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int h
 // path does: each triangle's facing once, the caps of the triangles facing the light, then per
 // edge its silhouette multiplicity (DrawableObject::edges) and that many side quads. A
 // construction of its own, not the geometry shader's: it shares only the facing test and the
-// extrusion to infinity (shaders/shadow_volume.h), emits caps before quads, and gives the same
+// extrusion to infinity (shaders/shadow_volume_shaders.h), emits caps before quads, and gives the same
 // triangles as the geometry shader up to order (stencil counting is order-free) on closed and
 // two-sided casters; on a non-manifold edge it emits the net quads where the geometry shader's
 // pairing may emit opposite pairs. `front_cap`, when given, receives one flag per output
@@ -137,7 +150,7 @@ class ShadowVolumeTechnique {
 
  private:
   ShadowVolumeStats stats_;
-  std::vector<glm::vec4> cpu_volume_;
+  ExtrudedMesh<glm::vec4> cpu_volume_;
   std::vector<std::uint8_t> cpu_front_cap_;
 };
 

@@ -31,6 +31,7 @@ struct TechniqueTraits {
 struct PassInfo {
   std::string name;
   std::string what;
+  std::string report;   // the report's section or figure it follows ("2.3.2, fig. 2.6"), for captions
 };
 
 // Statistics beyond the pass times (silhouette edges, volume triangles, ...), as JSON keys.

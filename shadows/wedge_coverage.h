@@ -13,7 +13,7 @@
 //   - the projected edge ends in homogeneous form (x, y, w): the point (x, y) / w when w > 0.
 //     w <= 0 means the end is not in front of p: the projected edge then runs from the other end
 //     out through infinity. This is the report's near-plane clipping (3.2.3), done exactly.
-// shaders/penumbra_wedge.h builds it from the 3D edge.
+// shaders/penumbra_wedge_shaders.h builds it from the 3D edge.
 //
 // The exact area, by Green's theorem on the boundary of (region ∩ light): radial pieces
 // contribute nothing, so the area is the light's sector area between the directions of the two

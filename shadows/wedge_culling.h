@@ -26,7 +26,7 @@
 
 #include <glm/mat4x4.hpp>
 
-#include "shaders/penumbra_wedge.h"
+#include "shaders/penumbra_wedge_shaders.h"
 #include "shadows/caster_culling.h"
 #include "shadows/frame.h"
 

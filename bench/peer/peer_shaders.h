@@ -1,5 +1,5 @@
 // GLSL 3.30 core programs of the llvmpipe peer: the same shaders as penumbra's C++ ones
-// (shaders/basic.h, shaders/shadow_map.h, shaders/pcss.h, shaders/shadow_volume.h and the
+// (shaders/basic.h, shaders/shadow_map_shaders.h, shaders/pcss_shaders.h, shaders/shadow_volume_shaders.h and the
 // fragment stages of shadows/shadow_volume.cpp), line for line where GLSL allows.
 #pragma once
 

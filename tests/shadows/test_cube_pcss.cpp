@@ -14,7 +14,7 @@
 #include "pipeline/image_io.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
-#include "shaders/shadow_cube.h"
+#include "shaders/shadow_cube_shaders.h"
 #include "shadows/shadow_map.h"
 #include "testing/golden.h"
 #include "tests/support/cube_face_oracle.h"

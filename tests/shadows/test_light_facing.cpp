@@ -6,7 +6,7 @@
 #include <random>
 
 #include "scene/scene.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/shadow_map.h"
 
 using namespace penumbra;

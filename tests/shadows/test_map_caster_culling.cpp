@@ -211,7 +211,7 @@ TEST(MapCasterCulling, RandomScenesIdentical) {
   EXPECT_GT(culled, 0u);
 }
 
-// The reach of each filter, in texels: the pinned rules of shaders/shadow_map.h and pcss.h.
+// The reach of each filter, in texels: the pinned rules of shaders/shadow_map_shaders.h and pcss.h.
 TEST(MapCasterCulling, ReachGrowsWithTheFilter) {
   LightView lv;
   lv.near = 5.0f;

@@ -14,8 +14,8 @@
 
 #include "scene/procedural.h"
 #include "scene/scene.h"
-#include "shaders/shadow_cube.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_cube_shaders.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/shadow_map.h"
 #include "tests/support/cube_face_oracle.h"
 

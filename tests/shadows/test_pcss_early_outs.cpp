@@ -14,8 +14,8 @@
 
 #include "scene/builtin.h"
 #include "shaders/depth_range_pyramid.h"
-#include "shaders/pcss.h"
-#include "shaders/shadow_map.h"
+#include "shaders/pcss_shaders.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_map.h"
 

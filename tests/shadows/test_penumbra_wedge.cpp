@@ -14,7 +14,7 @@
 #include "scene/builtin.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
-#include "shaders/penumbra_wedge.h"
+#include "shaders/penumbra_wedge_shaders.h"
 #include "shaders/random.h"
 #include "shadows/accumulation.h"
 #include "shadows/error_metrics.h"

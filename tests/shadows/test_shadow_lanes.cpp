@@ -15,8 +15,8 @@
 
 #include "pipeline/draw.h"
 #include "shaders/basic.h"
-#include "shaders/pcss.h"
-#include "shaders/shadow_map.h"
+#include "shaders/pcss_shaders.h"
+#include "shaders/shadow_map_shaders.h"
 #include "tests/support/wavy_shadow_map.h"
 
 using namespace penumbra;

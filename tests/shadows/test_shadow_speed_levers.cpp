@@ -12,8 +12,8 @@
 
 #include "pipeline/draw.h"
 #include "scene/builtin.h"
-#include "shaders/pcss.h"
-#include "shaders/shadow_map.h"
+#include "shaders/pcss_shaders.h"
+#include "shaders/shadow_map_shaders.h"
 #include "tests/support/wavy_shadow_map.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_map.h"

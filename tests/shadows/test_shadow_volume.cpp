@@ -13,7 +13,7 @@
 #include "pipeline/image_io.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
-#include "shaders/shadow_volume.h"
+#include "shaders/shadow_volume_shaders.h"
 #include "shadows/shadow_volume.h"
 #include "testing/golden.h"
 
@@ -217,7 +217,7 @@ TEST(ShadowVolume, HierarchicalRejectionLeavesStencilUnchanged) {
 }
 
 #include "scene/builtin.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_map_shaders.h"
 #include "shadows/shadow_map.h"
 
 TEST(ShadowVolume, CpuEqualsGsOnBunnyFenceTorus) {

@@ -164,7 +164,7 @@ TEST(WedgeCoverage, RandomRegionsMatchPolygonClipping) {
 
 TEST(WedgeCoverage, TwoSidesOfALineThroughTheCentreSumToOne) {
   // Next to Q's plane the two sides' regions are a line's two half-lights (continuity of the
-  // wedge term, shaders/penumbra_wedge.h): the ends far out on both sides.
+  // wedge term, shaders/penumbra_wedge_shaders.h): the ends far out on both sides.
   for (const CoverageShape s : {CoverageShape::Disk, CoverageShape::Square})
     for (int k = 0; k < 12; ++k) {
       const float angle = 0.5f * static_cast<float>(k) + 0.1f;

@@ -5,7 +5,7 @@
 //
 // Conventions. c is the light centre, (e0, e1) a silhouette edge in the winding of its
 // light-facing triangle (the same edges and orientation as the hard volumes of
-// shaders/shadow_volume.h). Q is the edge's hard-shadow quad: the edge and its extrusion away
+// shaders/shadow_volume_shaders.h). Q is the edge's hard-shadow quad: the edge and its extrusion away
 // from c, in the plane through c, e0, e1 with normal n_Q = cross(e0 - c, e1 - c). A point p
 // with dot(n_Q, p - c) > 0 lies on the outer side of Q (outside the hard shadow the edge
 // bounds), < 0 on the inner side (the light-facing triangle's other vertex is there).
@@ -39,7 +39,7 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
-#include "shaders/shadow_volume.h"
+#include "shaders/shadow_volume_shaders.h"
 #include "shadows/wedge_coverage.h"
 
 namespace penumbra::shaders {

@@ -22,7 +22,7 @@
 
 #include "shaders/depth_range_pyramid.h"
 #include "shaders/random.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_map_shaders.h"
 
 namespace penumbra::shaders {
 

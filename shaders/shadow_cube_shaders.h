@@ -15,7 +15,7 @@
 #include "pipeline/texture.h"
 #include "shaders/basic.h"
 #include "shaders/random.h"
-#include "shaders/shadow_map.h"
+#include "shaders/shadow_map_shaders.h"
 
 namespace penumbra::shaders {
 
