@@ -53,90 +53,79 @@ std::string num(double d) {
   return buf;
 }
 
-// One object's checks; fail() throws with the file and the object path.
-class Check {
- public:
-  explicit Check(const ValidateContext& c) : ctx_(c) {}
+}  // namespace
 
-  [[noreturn]] void fail(const std::string& path, const std::string& problem) const {
-    throw SceneError(ctx_.file, path, problem);
-  }
+// ---------------------------------------------------------------------------------------------
+// Check
 
-  const json* find(const json& o, const char* key) const {
-    const auto it = o.find(key);
-    return it == o.end() ? nullptr : &*it;
-  }
-  const json& need(const json& o, const char* key, const std::string& path) const {
-    const json* v = find(o, key);
-    if (!v) fail(path, std::string("missing required property '") + key + "'");
-    return *v;
-  }
-  void object(const json& v, const std::string& path) const {
-    if (!v.is_object()) fail(path, "expected an object, got " + kind(v));
-  }
-  void array(const json& v, const std::string& path, bool nonempty = false) const {
-    if (!v.is_array()) fail(path, "expected an array, got " + kind(v));
-    if (nonempty && v.empty()) fail(path, "must not be empty");
-  }
-  std::int64_t integer(const json& v, const std::string& path, std::int64_t lo,
-                       std::int64_t hi = std::numeric_limits<std::int32_t>::max()) const {
-    if (!v.is_number_integer()) fail(path, "expected an integer, got " + kind(v));
-    if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-      fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
-    const std::int64_t x = v.get<std::int64_t>();
-    if (x < lo || x > hi)
-      fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(x));
-    return x;
-  }
-  double number(const json& v, const std::string& path, double lo = -std::numeric_limits<double>::max(),
-                double hi = std::numeric_limits<double>::max()) const {
-    if (!v.is_number()) fail(path, "expected a number, got " + kind(v));
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) fail(path, "must be finite");
-    if (d < lo || d > hi) fail(path, "must be in [" + num(lo) + ", " + num(hi) + "], got " + num(d));
-    return d;
-  }
-  const std::string& string(const json& v, const std::string& path) const {
-    if (!v.is_string()) fail(path, "expected a string, got " + kind(v));
-    return v.get_ref<const std::string&>();
-  }
-  bool boolean(const json& v, const std::string& path) const {
-    if (!v.is_boolean()) fail(path, "expected a boolean, got " + kind(v));
-    return v.get<bool>();
-  }
-  // An index into the top-level array `what` of `count` elements.
-  std::size_t index(const json& v, const std::string& path, const char* what, std::size_t count) const {
-    const std::int64_t i = integer(v, path, 0);
-    if (static_cast<std::uint64_t>(i) >= count)
-      fail(path, "refers to " + std::string(what) + "[" + std::to_string(i) + "], but there " +
-                     (count == 1 ? "is 1 " : "are " + std::to_string(count) + " ") + what);
-    return static_cast<std::size_t>(i);
-  }
-  std::vector<double> numbers(const json& v, const std::string& path, std::size_t n, double lo = -std::numeric_limits<double>::max(),
-                              double hi = std::numeric_limits<double>::max()) const {
-    array(v, path);
-    if (v.size() != n) fail(path, "expected " + std::to_string(n) + " numbers, got " + std::to_string(v.size()));
-    std::vector<double> out;
-    for (std::size_t i = 0; i < n; ++i) out.push_back(number(v[i], at(path, i), lo, hi));
-    return out;
-  }
-  void optional_string(const json& o, const char* key, const std::string& path) const {
-    if (const json* v = find(o, key)) string(*v, at(path, key));
-  }
-  void optional_object(const json& o, const char* key, const std::string& path) const {
-    if (const json* v = find(o, key)) object(*v, at(path, key));
-  }
-  // `name`, `extensions`, `extras`: tinygltf reads them on every object.
-  void common(const json& o, const std::string& path) const {
-    optional_string(o, "name", path);
-    optional_object(o, "extensions", path);
-  }
+void Check::fail(const std::string& path, const std::string& problem) const { throw SceneError(ctx_.file, path, problem); }
 
-  const ValidateContext& ctx() const { return ctx_; }
+const json* Check::find(const json& o, const char* key) const {
+  const auto it = o.find(key);
+  return it == o.end() ? nullptr : &*it;
+}
+const json& Check::need(const json& o, const char* key, const std::string& path) const {
+  const json* v = find(o, key);
+  if (!v) fail(path, std::string("missing required property '") + key + "'");
+  return *v;
+}
+void Check::object(const json& v, const std::string& path) const {
+  if (!v.is_object()) fail(path, "expected an object, got " + kind(v));
+}
+void Check::array(const json& v, const std::string& path, bool nonempty) const {
+  if (!v.is_array()) fail(path, "expected an array, got " + kind(v));
+  if (nonempty && v.empty()) fail(path, "must not be empty");
+}
+std::int64_t Check::integer(const json& v, const std::string& path, std::int64_t lo, std::int64_t hi) const {
+  if (!v.is_number_integer()) fail(path, "expected an integer, got " + kind(v));
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+    fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
+  const std::int64_t x = v.get<std::int64_t>();
+  if (x < lo || x > hi)
+    fail(path, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(x));
+  return x;
+}
+double Check::number(const json& v, const std::string& path, double lo, double hi) const {
+  if (!v.is_number()) fail(path, "expected a number, got " + kind(v));
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) fail(path, "must be finite");
+  if (d < lo || d > hi) fail(path, "must be in [" + num(lo) + ", " + num(hi) + "], got " + num(d));
+  return d;
+}
+const std::string& Check::string(const json& v, const std::string& path) const {
+  if (!v.is_string()) fail(path, "expected a string, got " + kind(v));
+  return v.get_ref<const std::string&>();
+}
+bool Check::boolean(const json& v, const std::string& path) const {
+  if (!v.is_boolean()) fail(path, "expected a boolean, got " + kind(v));
+  return v.get<bool>();
+}
+std::size_t Check::index(const json& v, const std::string& path, const char* what, std::size_t count) const {
+  const std::int64_t i = integer(v, path, 0);
+  if (static_cast<std::uint64_t>(i) >= count)
+    fail(path, "refers to " + std::string(what) + "[" + std::to_string(i) + "], but there " +
+                   (count == 1 ? "is 1 " : "are " + std::to_string(count) + " ") + what);
+  return static_cast<std::size_t>(i);
+}
+std::vector<double> Check::numbers(const json& v, const std::string& path, std::size_t n, double lo, double hi) const {
+  array(v, path);
+  if (v.size() != n) fail(path, "expected " + std::to_string(n) + " numbers, got " + std::to_string(v.size()));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n; ++i) out.push_back(number(v[i], at(path, i), lo, hi));
+  return out;
+}
+void Check::optional_string(const json& o, const char* key, const std::string& path) const {
+  if (const json* v = find(o, key)) string(*v, at(path, key));
+}
+void Check::optional_object(const json& o, const char* key, const std::string& path) const {
+  if (const json* v = find(o, key)) object(*v, at(path, key));
+}
+void Check::common(const json& o, const std::string& path) const {
+  optional_string(o, "name", path);
+  optional_object(o, "extensions", path);
+}
 
- private:
-  const ValidateContext& ctx_;
-};
+namespace {
 
 std::size_t size_of(const json& doc, const char* key) {
   const auto it = doc.find(key);
@@ -151,12 +140,6 @@ bool supported_required_extension(const std::string& e) {
     if (e.rfind(prefix, 0) == 0) return true;
   return false;
 }
-
-struct AccessorLayout {
-  std::size_t count = 0;
-  int component_type = 0;
-  std::string type;
-};
 
 void check_area_light_extras(const Check& c, const json& owner, const std::string& path) {
   const json* extras = c.find(owner, "extras");
@@ -388,35 +371,15 @@ std::size_t element_size(int component_type, const std::string& type) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The document
+// The document, one glTF concept at a time (in validate_document's order)
 
-void validate_document(const json& doc, const ValidateContext& ctx, std::vector<std::string>& warnings) {
-  const Check c(ctx);
+void validate_root(const Check& c, const json& doc) {
   if (!doc.is_object()) c.fail("(root)", "expected a JSON object, got " + kind(doc));
 
   if (const json* s = c.find(doc, "scene")) c.integer(*s, "scene", 0);
   check_extension_objects(c, doc, "");
-
-  // asset
-  const json& asset = c.need(doc, "asset", "(root)");
-  c.object(asset, "asset");
-  const std::string& version = c.string(c.need(asset, "version", "asset"), "asset.version");
-  if (version.rfind("2.", 0) != 0) c.fail("asset.version", "glTF 2.x is needed, the file says \"" + version + "\"");
-  if (const json* mv = c.find(asset, "minVersion")) {
-    const std::string& m = c.string(*mv, "asset.minVersion");
-    if (m != "2.0") c.fail("asset.minVersion", "the file needs glTF " + m + ", this loader reads 2.0");
-  }
-
-  for (const char* key : {"extensionsUsed", "extensionsRequired"})
-    if (const json* v = c.find(doc, key)) {
-      c.array(*v, key);
-      for (std::size_t i = 0; i < v->size(); ++i) c.string((*v)[i], at(key, i));
-    }
-  if (const json* req = c.find(doc, "extensionsRequired"))
-    for (std::size_t i = 0; i < req->size(); ++i) {
-      const std::string& e = (*req)[i].get_ref<const std::string&>();
-      if (!supported_required_extension(e)) c.fail(at("extensionsRequired", i), "unsupported required extension '" + e + "'");
-    }
+  validate_asset(c, doc);
+  validate_extension_lists(c, doc);
 
   // Every top-level array holds objects.
   for (const char* key : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images", "materials", "meshes",
@@ -429,22 +392,44 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       }
     }
   c.optional_object(doc, "extensions", "(root)");
-  const std::size_t n_accessors = size_of(doc, "accessors"), n_buffers = size_of(doc, "buffers"),
-                    n_views = size_of(doc, "bufferViews"), n_cameras = size_of(doc, "cameras"),
-                    n_materials = size_of(doc, "materials"), n_meshes = size_of(doc, "meshes"),
-                    n_nodes = size_of(doc, "nodes"), n_scenes = size_of(doc, "scenes"), n_skins = size_of(doc, "skins");
+}
 
-  // buffers
+void validate_asset(const Check& c, const json& doc) {
+  const json& asset = c.need(doc, "asset", "(root)");
+  c.object(asset, "asset");
+  const std::string& version = c.string(c.need(asset, "version", "asset"), "asset.version");
+  if (version.rfind("2.", 0) != 0) c.fail("asset.version", "glTF 2.x is needed, the file says \"" + version + "\"");
+  if (const json* mv = c.find(asset, "minVersion")) {
+    const std::string& m = c.string(*mv, "asset.minVersion");
+    if (m != "2.0") c.fail("asset.minVersion", "the file needs glTF " + m + ", this loader reads 2.0");
+  }
+}
+
+void validate_extension_lists(const Check& c, const json& doc) {
+  for (const char* key : {"extensionsUsed", "extensionsRequired"})
+    if (const json* v = c.find(doc, key)) {
+      c.array(*v, key);
+      for (std::size_t i = 0; i < v->size(); ++i) c.string((*v)[i], at(key, i));
+    }
+  if (const json* req = c.find(doc, "extensionsRequired"))
+    for (std::size_t i = 0; i < req->size(); ++i) {
+      const std::string& e = (*req)[i].get_ref<const std::string&>();
+      if (!supported_required_extension(e)) c.fail(at("extensionsRequired", i), "unsupported required extension '" + e + "'");
+    }
+}
+
+std::vector<std::uint64_t> validate_buffers(const Check& c, const json& doc, std::uint64_t& data_bytes) {
+  const ValidateContext& ctx = c.ctx();
+  const std::size_t n_buffers = size_of(doc, "buffers");
   std::vector<std::uint64_t> buffer_bytes(n_buffers);
-  std::uint64_t total_bytes = 0;
   for (std::size_t i = 0; i < n_buffers; ++i) {
     const json& b = doc["buffers"][i];
     const std::string p = at("buffers", i);
     const std::uint64_t len = static_cast<std::uint64_t>(c.integer(c.need(b, "byteLength", p), at(p, "byteLength"), 1));
     buffer_bytes[i] = len;
-    total_bytes += len;
-    if (total_bytes > ctx.limits.max_buffer_bytes)
-      c.fail(p, "buffers total " + std::to_string(total_bytes) + " bytes, over the limit of " +
+    data_bytes += len;
+    if (data_bytes > ctx.limits.max_buffer_bytes)
+      c.fail(p, "buffers total " + std::to_string(data_bytes) + " bytes, over the limit of " +
                     std::to_string(ctx.limits.max_buffer_bytes));
     if (const json* u = c.find(b, "uri")) {
       const std::string& uri = c.string(*u, at(p, "uri"));
@@ -471,31 +456,39 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
         c.fail(at(p, "byteLength"), std::to_string(len) + " does not match the BIN chunk's " + std::to_string(k.bin.size()) + " bytes");
     }
   }
+  return buffer_bytes;
+}
 
-  // bufferViews
-  std::vector<std::uint64_t> view_bytes(n_views), view_stride(n_views, 0);
+std::vector<ViewLayout> validate_buffer_views(const Check& c, const json& doc, std::span<const std::uint64_t> buffer_bytes) {
+  const std::size_t n_views = size_of(doc, "bufferViews");
+  std::vector<ViewLayout> views(n_views);
   for (std::size_t i = 0; i < n_views; ++i) {
     const json& v = doc["bufferViews"][i];
     const std::string p = at("bufferViews", i);
-    const std::size_t b = c.index(c.need(v, "buffer", p), at(p, "buffer"), "buffers", n_buffers);
+    const std::size_t b = c.index(c.need(v, "buffer", p), at(p, "buffer"), "buffers", buffer_bytes.size());
     std::uint64_t off = 0;
     if (const json* o = c.find(v, "byteOffset")) off = static_cast<std::uint64_t>(c.integer(*o, at(p, "byteOffset"), 0));
     const std::uint64_t len = static_cast<std::uint64_t>(c.integer(c.need(v, "byteLength", p), at(p, "byteLength"), 1));
     if (off + len > buffer_bytes[b])
       c.fail(p, "byteOffset " + std::to_string(off) + " + byteLength " + std::to_string(len) + " runs past the end of buffers[" +
                     std::to_string(b) + "] (" + std::to_string(buffer_bytes[b]) + " bytes)");
-    view_bytes[i] = len;
+    views[i].bytes = len;
     if (const json* s = c.find(v, "byteStride")) {
-      view_stride[i] = static_cast<std::uint64_t>(c.integer(*s, at(p, "byteStride"), 4, 252));
-      if (view_stride[i] % 4 != 0) c.fail(at(p, "byteStride"), "must be a multiple of 4, got " + std::to_string(view_stride[i]));
+      views[i].stride = static_cast<std::uint64_t>(c.integer(*s, at(p, "byteStride"), 4, 252));
+      if (views[i].stride % 4 != 0) c.fail(at(p, "byteStride"), "must be a multiple of 4, got " + std::to_string(views[i].stride));
     }
     if (const json* t = c.find(v, "target")) {
       const auto tv = c.integer(*t, at(p, "target"), 0);
       if (tv != 34962 && tv != 34963) c.fail(at(p, "target"), "must be 34962 or 34963, got " + std::to_string(tv));
     }
   }
+  return views;
+}
 
-  // accessors
+std::vector<AccessorLayout> validate_accessors(const Check& c, const json& doc, std::span<const ViewLayout> views,
+                                               std::uint64_t& data_bytes) {
+  const ValidateContext& ctx = c.ctx();
+  const std::size_t n_accessors = size_of(doc, "accessors"), n_views = views.size();
   std::vector<AccessorLayout> acc(n_accessors);
   for (std::size_t i = 0; i < n_accessors; ++i) {
     const json& a = doc["accessors"][i];
@@ -519,20 +512,20 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       const std::size_t v = c.index(*bv, at(p, "bufferView"), "bufferViews", n_views);
       std::uint64_t off = 0;
       if (const json* o = c.find(a, "byteOffset")) off = static_cast<std::uint64_t>(c.integer(*o, at(p, "byteOffset"), 0));
-      const std::uint64_t stride = view_stride[v] ? view_stride[v] : esize;
-      if (view_stride[v] && view_stride[v] < esize)
+      const std::uint64_t stride = views[v].stride ? views[v].stride : esize;
+      if (views[v].stride && views[v].stride < esize)
         c.fail(p, "elements of " + std::to_string(esize) + " bytes do not fit bufferViews[" + std::to_string(v) +
-                      "].byteStride " + std::to_string(view_stride[v]));
+                      "].byteStride " + std::to_string(views[v].stride));
       const std::uint64_t need = off + (count - 1) * stride + esize;
-      if (need > view_bytes[v])
+      if (need > views[v].bytes)
         c.fail(p, std::to_string(count) + " elements of " + std::to_string(esize) + " bytes (stride " + std::to_string(stride) +
                       ") from byteOffset " + std::to_string(off) + " need " + std::to_string(need) + " bytes, but bufferViews[" +
-                      std::to_string(v) + "] has " + std::to_string(view_bytes[v]));
+                      std::to_string(v) + "] has " + std::to_string(views[v].bytes));
     } else {
       if (c.find(a, "byteOffset")) c.fail(at(p, "byteOffset"), "given without a bufferView");
       // Zero-filled: these bytes get allocated too, so they count against the buffer limit.
-      total_bytes += count * esize;
-      if (total_bytes > ctx.limits.max_buffer_bytes)
+      data_bytes += count * esize;
+      if (data_bytes > ctx.limits.max_buffer_bytes)
         c.fail(p, std::to_string(count) + " zero-filled elements take the data over the limit of " +
                       std::to_string(ctx.limits.max_buffer_bytes) + " bytes");
     }
@@ -556,14 +549,18 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
             c.fail(at(pp, "componentType"), "sparse indices must be 5121, 5123 or 5125, got " + std::to_string(ict));
           each = component_size(ict);
         }
-        if (off + sc * each > view_bytes[v])
+        if (off + sc * each > views[v].bytes)
           c.fail(pp, std::to_string(sc) + " elements of " + std::to_string(each) + " bytes from byteOffset " + std::to_string(off) +
-                         " run past the end of bufferViews[" + std::to_string(v) + "] (" + std::to_string(view_bytes[v]) + " bytes)");
+                         " run past the end of bufferViews[" + std::to_string(v) + "] (" + std::to_string(views[v].bytes) + " bytes)");
       }
     }
   }
+  return acc;
+}
 
-  // meshes
+void validate_meshes(const Check& c, const json& doc, std::span<const AccessorLayout> accessors) {
+  const std::size_t n_accessors = accessors.size(), n_materials = size_of(doc, "materials"),
+                    n_meshes = size_of(doc, "meshes");
   for (std::size_t m = 0; m < n_meshes; ++m) {
     const json& mesh = doc["meshes"][m];
     const std::string p = at("meshes", m);
@@ -586,7 +583,7 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       for (auto it = attrs.begin(); it != attrs.end(); ++it) {
         const std::string ap = at(at(pp, "attributes"), it.key());
         const std::size_t ai = c.index(it.value(), ap, "accessors", n_accessors);
-        const AccessorLayout& L = acc[ai];
+        const AccessorLayout& L = accessors[ai];
         if (first) { vertex_count = L.count; first_name = it.key(); first = false; }
         else if (L.count != vertex_count)
           c.fail(ap, "accessors[" + std::to_string(ai) + "] has " + std::to_string(L.count) + " elements, but " + first_name +
@@ -600,7 +597,7 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       }
       if (const json* ix = c.find(pr, "indices")) {
         const std::size_t ai = c.index(*ix, at(pp, "indices"), "accessors", n_accessors);
-        const AccessorLayout& L = acc[ai];
+        const AccessorLayout& L = accessors[ai];
         if (L.type != "SCALAR") c.fail(at(pp, "indices"), "accessors[" + std::to_string(ai) + "] has type " + L.type + ", indices need SCALAR");
         if (L.component_type != 5121 && L.component_type != 5123 && L.component_type != 5125)
           c.fail(at(pp, "indices"), "accessors[" + std::to_string(ai) + "] has componentType " + std::to_string(L.component_type) +
@@ -618,8 +615,9 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       }
     }
   }
+}
 
-  // lights (KHR_lights_punctual)
+std::size_t validate_lights(const Check& c, const json& doc) {
   std::size_t n_lights = 0;
   if (const json* ext = c.find(doc, "extensions"))
     if (const json* lp = c.find(*ext, "KHR_lights_punctual")) {
@@ -654,8 +652,11 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
         }
       }
     }
+  return n_lights;
+}
 
-  // cameras
+void validate_cameras(const Check& c, const json& doc) {
+  const std::size_t n_cameras = size_of(doc, "cameras");
   for (std::size_t i = 0; i < n_cameras; ++i) {
     const json& cam = doc["cameras"][i];
     const std::string p = at("cameras", i);
@@ -681,10 +682,11 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       c.fail(at(p, "type"), "must be \"perspective\" or \"orthographic\", got \"" + type + "\"");
     }
   }
+}
 
-  // materials: only baseColorFactor is read, but tinygltf parses the rest.
-  const std::size_t n_textures = size_of(doc, "textures"), n_images = size_of(doc, "images"),
-                    n_samplers = size_of(doc, "samplers");
+// Only baseColorFactor is read, but tinygltf parses the rest.
+void validate_materials(const Check& c, const json& doc) {
+  const std::size_t n_materials = size_of(doc, "materials"), n_textures = size_of(doc, "textures");
   auto texture_info = [&](const json& owner, const char* key, const std::string& path) {
     const json* t = c.find(owner, key);
     if (!t) return;
@@ -714,18 +716,31 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
     if (const json* f = c.find(mat, "alphaCutoff")) c.number(*f, at(p, "alphaCutoff"), 0.0);
     if (const json* f = c.find(mat, "doubleSided")) c.boolean(*f, at(p, "doubleSided"));
   }
+}
+
+void validate_textures(const Check& c, const json& doc) {
+  const std::size_t n_textures = size_of(doc, "textures"), n_images = size_of(doc, "images"),
+                    n_samplers = size_of(doc, "samplers");
   for (std::size_t i = 0; i < n_textures; ++i) {
     const json& t = doc["textures"][i];
     const std::string p = at("textures", i);
     if (const json* v = c.find(t, "sampler")) c.index(*v, at(p, "sampler"), "samplers", n_samplers);
     if (const json* v = c.find(t, "source")) c.index(*v, at(p, "source"), "images", n_images);
   }
+}
+
+void validate_samplers(const Check& c, const json& doc) {
+  const std::size_t n_samplers = size_of(doc, "samplers");
   for (std::size_t i = 0; i < n_samplers; ++i) {
     const json& s = doc["samplers"][i];
     const std::string p = at("samplers", i);
     for (const char* k : {"magFilter", "minFilter", "wrapS", "wrapT"})
       if (const json* v = c.find(s, k)) c.integer(*v, at(p, k), 0);
   }
+}
+
+void validate_skins(const Check& c, const json& doc) {
+  const std::size_t n_skins = size_of(doc, "skins"), n_accessors = size_of(doc, "accessors");
   for (std::size_t i = 0; i < n_skins; ++i) {
     const json& s = doc["skins"][i];
     const std::string p = at("skins", i);
@@ -735,6 +750,10 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
     if (const json* v = c.find(s, "inverseBindMatrices")) c.index(*v, at(p, "inverseBindMatrices"), "accessors", n_accessors);
     if (const json* v = c.find(s, "skeleton")) c.index(*v, at(p, "skeleton"), "nodes", size_of(doc, "nodes"));
   }
+}
+
+void validate_animations(const Check& c, const json& doc) {
+  const std::size_t n_accessors = size_of(doc, "accessors");
   for (std::size_t i = 0; i < size_of(doc, "animations"); ++i) {
     const json& a = doc["animations"][i];
     const std::string p = at("animations", i);
@@ -759,8 +778,11 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       c.string(c.need(target, "path", at(cp, "target")), at(at(cp, "target"), "path"));
     }
   }
+}
 
-  // images: URIs are confined even though images are not read.
+// URIs are confined even though images are not read.
+void validate_images(const Check& c, const json& doc) {
+  const std::size_t n_views = size_of(doc, "bufferViews");
   for (std::size_t i = 0; i < size_of(doc, "images"); ++i) {
     const json& im = doc["images"][i];
     const std::string p = at("images", i);
@@ -776,8 +798,47 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       if (!is_data_uri(uri)) check_file_uri(c, uri, at(p, "uri"), false, 0, false);
     }
   }
+}
 
-  // nodes
+namespace {
+
+// With at most one parent per node, a cycle is a parent chain that returns to itself.
+void check_node_cycles(const Check& c, const json& doc, const std::vector<std::int64_t>& parent) {
+  const std::size_t n_nodes = parent.size();
+  std::vector<std::uint8_t> state(n_nodes, 0);  // 0 unseen, 1 on the current chain, 2 done
+  std::vector<std::size_t> chain;
+  for (std::size_t s = 0; s < n_nodes; ++s) {
+    chain.clear();
+    std::int64_t cur = static_cast<std::int64_t>(s);
+    while (cur >= 0 && state[static_cast<std::size_t>(cur)] == 0) {
+      state[static_cast<std::size_t>(cur)] = 1;
+      chain.push_back(static_cast<std::size_t>(cur));
+      cur = parent[static_cast<std::size_t>(cur)];
+    }
+    if (cur >= 0 && state[static_cast<std::size_t>(cur)] == 1) {
+      // chain runs child -> parent; the cycle is from `cur` to the chain's end. Reported from
+      // the parent whose children entry closes it, in parent -> child order.
+      const auto from = std::find(chain.begin(), chain.end(), static_cast<std::size_t>(cur));
+      std::vector<std::size_t> cyc(std::make_reverse_iterator(chain.end()), std::make_reverse_iterator(from));
+      const std::size_t par = static_cast<std::size_t>(parent[static_cast<std::size_t>(cur)]);
+      std::rotate(cyc.begin(), std::find(cyc.begin(), cyc.end(), par), cyc.end());
+      std::string loop;
+      for (std::size_t v : cyc) loop += "nodes[" + std::to_string(v) + "] -> ";
+      loop += "nodes[" + std::to_string(par) + "]";
+      const json& ch = doc["nodes"][par]["children"];
+      std::size_t k = 0;
+      while (k < ch.size() && ch[k].get<std::int64_t>() != cur) ++k;
+      c.fail(at(at(at("nodes", par), "children"), k), "node graph has a cycle: " + loop);
+    }
+    for (std::size_t v : chain) state[v] = 2;
+  }
+}
+
+}  // namespace
+
+std::vector<std::int64_t> validate_nodes(const Check& c, const json& doc, std::size_t light_count) {
+  const std::size_t n_nodes = size_of(doc, "nodes"), n_meshes = size_of(doc, "meshes"), n_cameras = size_of(doc, "cameras"),
+                    n_skins = size_of(doc, "skins");
   std::vector<std::int64_t> parent(n_nodes, -1);
   for (std::size_t i = 0; i < n_nodes; ++i) {
     const json& n = doc["nodes"][i];
@@ -816,42 +877,16 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
       if (const json* lp = c.find(*ext, "KHR_lights_punctual")) {
         const std::string lp_path = at(at(p, "extensions"), "KHR_lights_punctual");
         c.object(*lp, lp_path);
-        c.index(c.need(*lp, "light", lp_path), at(lp_path, "light"), "lights", n_lights);
+        c.index(c.need(*lp, "light", lp_path), at(lp_path, "light"), "lights", light_count);
       }
     check_area_light_extras(c, n, p);
   }
-  // With at most one parent per node, a cycle is a parent chain that returns to itself.
-  {
-    std::vector<std::uint8_t> state(n_nodes, 0);  // 0 unseen, 1 on the current chain, 2 done
-    std::vector<std::size_t> chain;
-    for (std::size_t s = 0; s < n_nodes; ++s) {
-      chain.clear();
-      std::int64_t cur = static_cast<std::int64_t>(s);
-      while (cur >= 0 && state[static_cast<std::size_t>(cur)] == 0) {
-        state[static_cast<std::size_t>(cur)] = 1;
-        chain.push_back(static_cast<std::size_t>(cur));
-        cur = parent[static_cast<std::size_t>(cur)];
-      }
-      if (cur >= 0 && state[static_cast<std::size_t>(cur)] == 1) {
-        // chain runs child -> parent; the cycle is from `cur` to the chain's end. Reported from
-        // the parent whose children entry closes it, in parent -> child order.
-        const auto from = std::find(chain.begin(), chain.end(), static_cast<std::size_t>(cur));
-        std::vector<std::size_t> cyc(std::make_reverse_iterator(chain.end()), std::make_reverse_iterator(from));
-        const std::size_t par = static_cast<std::size_t>(parent[static_cast<std::size_t>(cur)]);
-        std::rotate(cyc.begin(), std::find(cyc.begin(), cyc.end(), par), cyc.end());
-        std::string loop;
-        for (std::size_t v : cyc) loop += "nodes[" + std::to_string(v) + "] -> ";
-        loop += "nodes[" + std::to_string(par) + "]";
-        const json& ch = doc["nodes"][par]["children"];
-        std::size_t k = 0;
-        while (k < ch.size() && ch[k].get<std::int64_t>() != cur) ++k;
-        c.fail(at(at(at("nodes", par), "children"), k), "node graph has a cycle: " + loop);
-      }
-      for (std::size_t v : chain) state[v] = 2;
-    }
-  }
+  check_node_cycles(c, doc, parent);
+  return parent;
+}
 
-  // scenes
+void validate_scenes(const Check& c, const json& doc, std::span<const std::int64_t> parent) {
+  const std::size_t n_nodes = parent.size(), n_scenes = size_of(doc, "scenes");
   for (std::size_t i = 0; i < n_scenes; ++i) {
     const json& s = doc["scenes"][i];
     const std::string p = at("scenes", i);
@@ -872,6 +907,26 @@ void validate_document(const json& doc, const ValidateContext& ctx, std::vector<
     if (n_scenes == 0) c.fail("scene", "refers to a scene, but the file has no scenes");
     c.index(*s, "scene", "scenes", n_scenes);
   }
+}
+
+void validate_document(const json& doc, const ValidateContext& ctx, std::vector<std::string>& warnings) {
+  const Check c(ctx);
+  validate_root(c, doc);
+  std::uint64_t data_bytes = 0;
+  const std::vector<std::uint64_t> buffer_bytes = validate_buffers(c, doc, data_bytes);
+  const std::vector<ViewLayout> views = validate_buffer_views(c, doc, buffer_bytes);
+  const std::vector<AccessorLayout> accessors = validate_accessors(c, doc, views, data_bytes);
+  validate_meshes(c, doc, accessors);
+  const std::size_t light_count = validate_lights(c, doc);
+  validate_cameras(c, doc);
+  validate_materials(c, doc);
+  validate_textures(c, doc);
+  validate_samplers(c, doc);
+  validate_skins(c, doc);
+  validate_animations(c, doc);
+  validate_images(c, doc);
+  const std::vector<std::int64_t> parent = validate_nodes(c, doc, light_count);
+  validate_scenes(c, doc, parent);
   if (c.find(doc, "animations") && !doc["animations"].empty()) warnings.push_back(ctx.file + ": animations ignored (rest pose)");
 }
 
