@@ -26,6 +26,7 @@
 #include "app/peer_command.h"
 #include "app/stress_command.h"
 #include "app/cli_common.h"
+#include "app/explain_command.h"
 #include "app/pass_dump.h"
 #include "app/render_algo.h"
 #include "pipeline/draw.h"
@@ -108,6 +109,18 @@ struct StressArgs {
   std::optional<double> time_limit;   // seconds per (point, algorithm); unset: 30 quick, 120 full
 };
 
+struct ExplainArgs {
+  SceneArgs scene;
+  std::string res = "640x480";
+  int threads = 1;
+  std::string pixel;
+  std::string format = "text";
+  app::AlgoArgs algo;
+};
+
+// `penumbra explain` (app/explain_command.h).
+int run_explain(const ExplainArgs& a);
+
 struct InfoArgs {
   SceneArgs scene;
   std::string format = "text";
@@ -148,6 +161,21 @@ scene::Scene load(const SceneArgs& a) {
   scene::Scene s = scene::load_scene(a.scene, o);
   for (const auto& w : s.warnings) std::fprintf(stderr, "penumbra: warning: %s\n", w.c_str());
   return s;
+}
+
+int run_explain(const ExplainArgs& a) {
+  const app::Resolution r = app::parse_resolution(a.res);
+  app::ExplainOptions o;
+  o.algo = a.algo;
+  o.width = r.width;
+  o.height = r.height;
+  o.threads = a.threads;
+  o.pixel = app::parse_pixel(a.pixel);
+  const scene::Scene sc = load(a.scene);
+  const app::ExplainResult res = app::explain_pixel(sc, o);
+  if (a.format == "json") std::printf("%s\n", app::explain_json(res, o).dump().c_str());
+  else std::printf("%s", app::explain_text(res, o).c_str());
+  return 0;
 }
 
 int run_render(const RenderArgs& a) {
@@ -453,6 +481,21 @@ int penumbra::app::run_cli(int argc, char** argv) {
           },
           "SECONDS"));
 
+  ExplainArgs ea;
+  CLI::App* explain = app.add_subcommand("explain", "Why a pixel has its value: its history through every pass, and the technique's account");
+  explain->add_option("--scene", ea.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+      ->capture_default_str();
+  add_scene_options(explain, ea.scene);
+  explain->add_option("--res", ea.res, "Frame resolution WxH")->check(app::resolution_validator())->capture_default_str();
+  explain->add_option("--threads", ea.threads, "Worker threads (the history is the same for any count)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  explain->add_option("--pixel", ea.pixel, "The pixel X,Y (0,0 the bottom-left pixel, as gl_FragCoord)")->required();
+  explain->add_option("--format", ea.format, "Output format: text, or json (one object: visibility, passes, account)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
+  app::add_algo_options(explain, ea.algo);
+
   InfoArgs ia;
   ia.scene.floor = "off";
   CLI::App* info = app.add_subcommand("info", "Describe a scene's meshes: triangles, welding, bounds, edges, closedness");
@@ -470,6 +513,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   try {
     if (*render) return run_render(ra);
     if (*info) return run_info(ia);
+    if (*explain) return run_explain(ea);
     if (*bench) {
       ba.algo_given = bench->count("--algo") > 0;
       ba.res_given = bench->count("--res") > 0;

@@ -118,6 +118,10 @@ struct TechniqueState::Impl {
 
 TechniqueState::TechniqueState() : impl_(std::make_unique<Impl>()) {}
 TechniqueState::~TechniqueState() = default;
+const shadows::Technique* TechniqueState::find(const std::string& name) const {
+  const auto it = impl_->techniques.find(name);
+  return it == impl_->techniques.end() ? nullptr : it->second.get();
+}
 
 void render_algorithm(Pipeline& p, Framebuffer& fb, const shadows::PreparedScene& ps, const scene::Scene& sc,
                       const AlgoArgs& a, const shadows::FrameOptions& frame, shadows::PassTimes& t, FrameStats& stats) {

@@ -101,6 +101,8 @@ class TechniqueState {
   TechniqueState& operator=(const TechniqueState&) = delete;
   struct Impl;
   Impl& impl() { return *impl_; }
+  // The instance of technique `name` that rendered with this state, or null before its first frame.
+  const shadows::Technique* find(const std::string& name) const;
 
  private:
   std::unique_ptr<Impl> impl_;

@@ -133,6 +133,29 @@ struct DrawStats {
   DrawStats& operator+=(const DrawStats& o);
 };
 
+// What a draw was, for a DrawObserver: the identity of its vertex array (the mesh it draws),
+// its sizes and topology, and whether a geometry shader runs.
+struct DrawInfo {
+  const void* vertices = nullptr;
+  std::size_t vertex_count = 0, index_count = 0;
+  Topology topology = Topology::Triangles;
+  bool geometry_shader = false;
+};
+
+// Sees every command of a pipeline (Pipeline::set_observer): each draw just before and just after
+// it runs, with the frame buffer it writes, and the other commands that change buffers (clears,
+// copies) after they ran. For pixel histories (shadows/explain.h); it must not write to what it
+// is shown, so an observed frame has the bytes of one that is not.
+class DrawObserver {
+ public:
+  virtual ~DrawObserver() = default;
+  virtual void before_draw(const Framebuffer& fb, const DrawState& st, const DrawInfo& d) { (void)fb, (void)st, (void)d; }
+  virtual void after_draw(const Framebuffer& fb, const DrawState& st, const DrawInfo& d, const DrawStats& s) {
+    (void)fb, (void)st, (void)d, (void)s;
+  }
+  virtual void after_command(const Framebuffer* fb, const std::string& what) { (void)fb, (void)what; }
+};
+
 // Skips are switchable (design contract 4); each has a test that the image is identical.
 // How a lane fragment shader (pipeline/fragment_lanes.h) is run: Scalar calls shade<1> once
 // per fragment (the reference); Sse2 calls shade<4> once per 2x2 quad, four lanes in one SSE2
@@ -353,15 +376,25 @@ class Pipeline {
   // Attach a record (or nullptr): each following draw replaces its contents with what that
   // draw produced. Recording runs the front end in one chunk; the image is unchanged.
   void set_record(DrawRecord* record) { record_ = record; }
+  DrawRecord* record() const { return record_; }
+  // Attach an observer of every command (or nullptr); see DrawObserver.
+  void set_observer(DrawObserver* o) { observer_ = o; }
+  DrawObserver* observer() const { return observer_; }
 
   template <class Vertex, class VS, class FS>
   DrawStats draw(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs, const FS& fs) {
-    return draw_impl(fb, st, mesh, vs, NoGeometryShader{}, fs);
+    return draw(fb, st, mesh, vs, NoGeometryShader{}, fs);
   }
   template <class Vertex, class VS, class GS, class FS>
   DrawStats draw(Framebuffer& fb, const DrawState& st, const MeshView<Vertex>& mesh, const VS& vs, const GS& gs,
                  const FS& fs) {
-    return draw_impl(fb, st, mesh, vs, gs, fs);
+    if (!observer_) [[likely]] return draw_impl(fb, st, mesh, vs, gs, fs);
+    const DrawInfo info{mesh.vertices.data(), mesh.vertices.size(), mesh.indices.size(), mesh.topology,
+                        !std::is_same_v<GS, NoGeometryShader>};
+    observer_->before_draw(fb, st, info);
+    const DrawStats s = draw_impl(fb, st, mesh, vs, gs, fs);
+    observer_->after_draw(fb, st, info, s);
+    return s;
   }
 
  private:
@@ -372,6 +405,7 @@ class Pipeline {
   PipelineOptions options_;
   std::unique_ptr<ThreadPool> pool_;
   DrawRecord* record_ = nullptr;
+  DrawObserver* observer_ = nullptr;
   // Reused across draws (see scratch.h): per-chunk tile bins, the tile work list, vertex-stage
   // slots, shaded vertices and three stores (triangles, lines, points) per front-end chunk.
   std::vector<detail::ChunkBins> chunk_bins_;
@@ -551,6 +585,23 @@ struct FragmentStage {
     (write_output<T>(x, y, c[T]), ...);
   }
 
+  // The watched pixel's buffers around its test and its writes (only the watched pixel: off
+  // the common path).
+  void watch_before_test(RecordedFragment& rf, int x, int y) const {
+    rf.tested = true;
+    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(fb->width()) + static_cast<std::size_t>(x);
+    if (fb->has_depth()) rf.stored_depth = fb->depth_data()[i];
+    if (fb->has_stencil()) rf.stencil_before = fb->stencil_data()[i];
+  }
+  void watch_after_test(RecordedFragment& rf, int x, int y) const {
+    const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(fb->width()) + static_cast<std::size_t>(x);
+    rf.stencil_after = fb->has_stencil() ? fb->stencil_data()[i] : 0;
+  }
+  void watch_targets(std::array<glm::vec4, kMaxColorTargets>& out, int x, int y) const {
+    for (int t = 0; t < kMaxColorTargets; ++t)
+      if (fb->has_color(t)) out[static_cast<std::size_t>(t)] = fb->color(t).load(x, y);
+  }
+
   // One covered fragment. `quad` is null unless the shader takes derivatives.
   void fragment(int x, int y, float z, float inv_w, bool front, std::uint32_t prim, const V& in,
                 const Quad<V>* quad, const glm::vec3& bary) {
@@ -581,8 +632,9 @@ struct FragmentStage {
     auto finish = [&] { if (watching) watched->push_back(rf); };
     if (!finalize_depth(z, *st)) { ++stats->values_sanitized; return; }
     if (early) {
+      if (watching) watch_before_test(rf, x, y);
       const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z, front);
-      if (watching) { rf.depth = z; rf.outcome = o; }
+      if (watching) { rf.depth = z; rf.outcome = o; watch_after_test(rf, x, y); }
       if (o != TestOutcome::Pass) {
         ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
         finish();
@@ -609,7 +661,18 @@ struct FragmentStage {
       if constexpr (std::is_void_v<R>) (*fs)(in, fc);
       else normalize_output((*fs)(in, fc), s);
     }
-    if (watching) { rf.shaded = true; rf.color = s.color[0]; }
+    if (watching) {
+      rf.shaded = true;
+      rf.color = s.color[0];
+      rf.outputs = s.color;
+      const auto fv = as_floats(in);
+      rf.inputs.assign(fv.f, fv.f + VaryingLayout<V>::floats);
+      if constexpr (kWantsQuad)
+        for (int l = 0; l < 4; ++l) {
+          const auto qv = as_floats(quad->lane[l]);
+          rf.quad_inputs.insert(rf.quad_inputs.end(), qv.f, qv.f + VaryingLayout<V>::floats);
+        }
+    }
     if (s.discard) {
       ++stats->discarded;
       if (watching) rf.discarded = true;
@@ -621,8 +684,9 @@ struct FragmentStage {
         z = s.depth;
         if (!finalize_depth(z, *st)) { ++stats->values_sanitized; finish(); return; }
       }
+      if (watching) watch_before_test(rf, x, y);
       const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z, front);
-      if (watching) { rf.depth = z; rf.outcome = o; }
+      if (watching) { rf.depth = z; rf.outcome = o; watch_after_test(rf, x, y); }
       if (o != TestOutcome::Pass) {
         ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
         finish();
@@ -630,8 +694,9 @@ struct FragmentStage {
       }
     }
     ++stats->fragments_passed;
+    if (watching) watch_targets(rf.target_before, x, y);
     write_colors(std::make_integer_sequence<int, std::min(kOutputs, kMaxColorTargets)>{}, x, y, s.color);
-    if (watching) rf.written = true;
+    if (watching) { rf.written = true; watch_targets(rf.target_after, x, y); }
     finish();
   }
 
@@ -663,8 +728,9 @@ struct FragmentStage {
       if (watch_here) [[unlikely]] watch_begin(l);
       if (!finalize_depth(z[l], *st)) { ++stats->values_sanitized; continue; }
       if (early) {
+        if (l == watch_lane) watch_before_test(rf, qx + (l & 1), qy + (l >> 1));
         const TestOutcome o = depth_stencil_test(*fb, *st, qx + (l & 1), qy + (l >> 1), z[l], front);
-        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; }
+        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, qx + (l & 1), qy + (l >> 1)); }
         if (o != TestOutcome::Pass) {
           ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
           watch_finish(l);
@@ -726,10 +792,18 @@ struct FragmentStage {
     for (int l = 0; l < 4; ++l) {
       if (!(active >> l & 1)) continue;
       const int x = qx + (l & 1), y = qy + (l >> 1);
-      if (l == watch_lane) { rf.shaded = true; rf.color = color[l][0]; }
+      if (l == watch_lane) [[unlikely]] {
+        rf.shaded = true;
+        rf.color = color[l][0];
+        for (int t = 0; t < kOutputs; ++t) rf.outputs[static_cast<std::size_t>(t)] = color[l][static_cast<std::size_t>(t)];
+        for (int k = 0; k < VaryingLayout<V>::floats; ++k) rf.inputs.push_back(q.f[k][l]);
+        for (int m = 0; m < 4; ++m)
+          for (int k = 0; k < VaryingLayout<V>::floats; ++k) rf.quad_inputs.push_back(q.f[k][m]);
+      }
       if (!early) {
+        if (l == watch_lane) watch_before_test(rf, x, y);
         const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z[l], front);
-        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; }
+        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, x, y); }
         if (o != TestOutcome::Pass) {
           ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
           watch_finish(l);
@@ -737,8 +811,9 @@ struct FragmentStage {
         }
       }
       ++stats->fragments_passed;
+      if (l == watch_lane) watch_targets(rf.target_before, x, y);
       write_colors(std::make_integer_sequence<int, kOutputs>{}, x, y, color[l]);
-      if (l == watch_lane) rf.written = true;
+      if (l == watch_lane) { rf.written = true; watch_targets(rf.target_after, x, y); }
       watch_finish(l);
     }
   }

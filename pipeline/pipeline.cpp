@@ -1,6 +1,8 @@
 // The non-template parts of Pipeline: construction, threads, statistics, frame work outside
 // draws (clears, parallel_for, the depth-to-texture copy).
 #include "pipeline/draw.h"
+
+#include <sstream>
 #include "pipeline/texture.h"
 
 namespace penumbra {
@@ -71,26 +73,39 @@ ParallelFor runner(Pipeline& p, draw_profile::Phase phase = draw_profile::kClear
 void Pipeline::clear_color(Framebuffer& fb, int target, glm::vec4 c, const DrawState* state) {
   const ParallelFor par = runner(*this);
   fb.clear_color(target, c, state, &par);
+  if (observer_) {
+    std::ostringstream w;
+    w << "clear colour " << target << " to (" << c.x << ", " << c.y << ", " << c.z << ", " << c.w << ")";
+    observer_->after_command(&fb, w.str());
+  }
 }
 
 void Pipeline::clear_depth(Framebuffer& fb, float d, const DrawState* state) {
   const ParallelFor par = runner(*this);
   fb.clear_depth(d, state, &par);
+  if (observer_) {
+    std::ostringstream w;
+    w << "clear depth to " << d;
+    observer_->after_command(&fb, w.str());
+  }
 }
 
 void Pipeline::clear_stencil(Framebuffer& fb, std::uint8_t s, const DrawState* state) {
   const ParallelFor par = runner(*this);
   fb.clear_stencil(s, state, &par);
+  if (observer_) observer_->after_command(&fb, "clear stencil to " + std::to_string(s));
 }
 
 void Pipeline::copy_depth(Texture2D& texture, const Framebuffer& fb) {
   const ParallelFor par = runner(*this, draw_profile::kCopy);
   texture.copy_depth(fb, &par);
+  if (observer_) observer_->after_command(&fb, "copy depth to a texture");
 }
 
 void Pipeline::copy_color(Texture2D& texture, const ColorTarget& target) {
   const ParallelFor par = runner(*this, draw_profile::kCopy);
   texture.copy_color(target, &par);
+  if (observer_) observer_->after_command(nullptr, "copy a colour target to a texture");
 }
 
 }  // namespace penumbra

@@ -4,6 +4,7 @@
 // primitive and per covered fragment.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -41,6 +42,18 @@ struct RecordedFragment {
   bool discarded = false;
   bool written = false;          // passed everything and reached the colour targets
   glm::vec4 color{0};            // output 0 of the fragment shader, when shaded
+  // What a pixel history needs beyond the outcome (explain, teaching): every output of the
+  // shader; its inputs as floats in the varyings' layout (the interpolated values it was given)
+  // and, for a shader that takes a quad, the four lanes' inputs one after another; the depth
+  // buffer's value and the stencil before the test, and the stencil after it (its ops applied);
+  // each colour target's value before and after the writes (blending), where written.
+  std::array<glm::vec4, kMaxColorTargets> outputs{};
+  std::vector<float> inputs;
+  std::vector<float> quad_inputs;
+  bool tested = false;           // the depth / stencil test ran (the values below are set)
+  float stored_depth = 0;
+  std::uint8_t stencil_before = 0, stencil_after = 0;
+  std::array<glm::vec4, kMaxColorTargets> target_before{}, target_after{};
 };
 
 struct DrawRecord {

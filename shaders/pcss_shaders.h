@@ -26,6 +26,17 @@
 
 namespace penumbra::shaders {
 
+// What one PCSS lookup found, for pixel histories (`penumbra explain`): the blocker search, the
+// penumbra estimate, the filter and which early out, if any, decided.
+struct PcssTrace {
+  int search_taps = 0, blockers = 0;
+  float receiver_depth = 0.0f, mean_blocker_depth = 0.0f;   // linear depths from the light
+  float penumbra_width = 0.0f;   // on the receiver, eq. 3.1 (0 without blockers)
+  float filter_width = 0.0f;     // in uv, clamped to [one texel, a quarter map]
+  int filter_taps = 0;
+  const char* decided_by = "";   // "", "lit footprint", "blocked footprint", "lit grid"
+};
+
 struct PcssShadow {
   const Texture2D* map = nullptr;
   // The light's view (see shadows::LightView): perspective frustum or orthographic box.
@@ -74,7 +85,7 @@ struct PcssShadow {
     return glm::vec2(cs * p.x - sn * p.y, sn * p.x + cs * p.y) * (0.5f * w);
   }
 
-  float operator()(const ShadowCoord& sc, glm::ivec2 pixel) const {
+  float operator()(const ShadowCoord& sc, glm::ivec2 pixel, PcssTrace* trace = nullptr) const {
     if (!sc.inside) return 1.0f;
     const float d_r = std::max(sc.light_depth, near);
     float cs = 1.0f, sn = 0.0f;
@@ -135,6 +146,12 @@ struct PcssShadow {
     // The early outs are tried only where they are likely to fire (a search without
     // blockers is mostly lit, one of only blockers mostly umbra); where they are tried they
     // are exact, so this choice changes the time only, never the value.
+    if (trace) {
+      trace->search_taps = taps;
+      trace->blockers = blockers;
+      trace->receiver_depth = d_r;
+      trace->mean_blocker_depth = blockers ? blocker_sum / static_cast<float>(blockers) : 0.0f;
+    }
     const bool try_lit = early_out_lit && blockers == 0;
     const bool try_umbra = early_out_umbra && blockers == taps;
 
@@ -152,6 +169,15 @@ struct PcssShadow {
     int F = std::max(1, filter_grid);
     if (adaptive) F = std::clamp(static_cast<int>(std::ceil(filter_w / texel)), 2, F);
     const int ftaps = poisson ? std::min(F * F, 64) : F * F;
+    if (trace) {
+      trace->penumbra_width = blockers > 0 ? filter_w * uv_world(d_r) : 0.0f;
+      trace->filter_width = filter_w;
+      trace->filter_taps = ftaps;
+    }
+    auto decided = [&](float v) {
+      if (trace) trace->decided_by = v == 1.0f ? "lit footprint" : "blocked footprint";
+      return v;
+    };
     float lit = 0.0f;
     if (!poisson && F <= kMaxGrid) {
       // Tap (i, j) compares with tap_ref(ox[i], oy[j]); rows use the columns' offsets
@@ -169,7 +195,7 @@ struct PcssShadow {
                                            std::min(std::min(r00, r10), std::min(r01, r11)),
                                            std::max(std::max(r00, r10), std::max(r01, r11)),
                                            r00 != r00 || r10 != r10 || r01 != r01 || r11 != r11, try_lit, try_umbra);
-        if (v >= 0.0f) return v;
+        if (v >= 0.0f) return decided(v);
       }
       float ox[kMaxGrid];
       ShadowAxisTap tu[kMaxGrid];
@@ -180,7 +206,10 @@ struct PcssShadow {
       if (try_lit && tu[F - 1].i0 - tu[0].i0 <= 2) {
         ShadowAxisTap tv[kMaxGrid];
         for (int j = 0; j < F; ++j) tv[j] = shadow_axis_tap(sc.uv.y + ox[j], H);
-        if (tv[F - 1].i0 - tv[0].i0 <= 2 && grid_surely_lit(ox, tu, tv, F, tap_ref)) return 1.0f;
+        if (tv[F - 1].i0 - tv[0].i0 <= 2 && grid_surely_lit(ox, tu, tv, F, tap_ref)) {
+          if (trace) trace->decided_by = "lit grid";
+          return 1.0f;
+        }
       }
       for (int j = 0; j < F; ++j) {
         const float oy = grid_offset(j, F, filter_w);
@@ -207,7 +236,7 @@ struct PcssShadow {
           r_lo = std::min(r_lo, r), r_hi = std::max(r_hi, r);
         }
         const float v = footprint_decision(u_lo, u_hi, v_lo, v_hi, r_lo, r_hi, nan, try_lit, try_umbra);
-        if (v >= 0.0f) return v;
+        if (v >= 0.0f) return decided(v);
       }
       for (int k = 0; k < ftaps; ++k) {
         const glm::vec2 off = tap(k, F, filter_w, cs, sn);

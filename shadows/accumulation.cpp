@@ -139,6 +139,64 @@ class AccumTechnique final : public TechniqueWith<AccumSettings> {
     f.stats.add("samples", static_cast<double>(settings().samples));
   }
 
+  // Per sample point of the light: the stencil count of its volumes at the pixel (or its shadow
+  // map's answer, as the fragment's output), and whether its 1/N was added; the sum in the order
+  // the blend added it; the lit pass's clamp.
+  PixelAccount account(const PixelHistory& h, const PreparedScene& s) const override {
+    PixelAccount a;
+    const AccumSettings& cfg = settings();
+    const bool volumes = cfg.source == AccumSource::ShadowVolumes;
+    const std::vector<glm::vec3> points = accumulation_lights(light_, caster_bounds(s).centre(), cfg.samples, cfg.seed);
+    float v = 1.0f;
+    for (const auto& st : h.target_steps(1, s))
+      if (st.pass == "depth_prepass") v = st.value;
+    a.lines.push_back("depth_prepass: visibility " + float_text(v) + " on the surface");
+    // The add draws (visibility blended in) of the samples pass, in order: one per object per
+    // sample; the volume draws before each sample's adds count its stencil.
+    std::vector<const PixelDraw*> volume_draws;
+    int sample = 0, lit = 0;
+    const std::size_t per_sample = s.objects.size();
+    std::size_t adds = 0;
+    for (const PixelDraw* d : draws_of(h, "samples")) {
+      if (!d->state.blend[1].enable) {
+        volume_draws.push_back(d);
+        continue;
+      }
+      for (const RecordedFragment& f : d->fragments) {
+        if (f.outcome == TestOutcome::DepthFail) continue;   // not the visible surface
+        int count = 0;
+        for (const StencilStep& st : stencil_steps(volume_draws)) count += st.delta;
+        std::string line = "sample " + std::to_string(sample + 1) + " of " + std::to_string(points.size());
+        if (static_cast<std::size_t>(sample) < points.size()) {
+          const glm::vec3 p = points[static_cast<std::size_t>(sample)];
+          line += " at (" + float_text(p.x) + ", " + float_text(p.y) + ", " + float_text(p.z) + ")";
+        }
+        if (volumes) line += ": stencil count " + std::to_string(count);
+        if (f.written && f.outputs[1].x > 0.0f) {
+          const float before = v;
+          v = v + f.outputs[1].x;   // the blend's s + d, in float
+          ++lit;
+          line += ", lit: " + float_text(before) + " + " + float_text(f.outputs[1].x) + " = " + float_text(v);
+        } else {
+          line += ", shadowed: nothing added";
+        }
+        a.lines.push_back(line);
+      }
+      if (++adds % per_sample == 0) {
+        ++sample;
+        volume_draws.clear();
+      }
+    }
+    const float clamped = std::clamp(v, 0.0f, 1.0f);
+    a.lines.push_back(std::to_string(lit) + " of " + std::to_string(points.size()) + " samples lit: visibility " + float_text(v) +
+                      (clamped != v ? ", clamped by the lit pass to " + float_text(clamped) : std::string(" (the lit pass keeps it)")));
+    a.visibility = clamped;
+    a.add("samples", static_cast<double>(points.size()));
+    a.add("samples_lit", lit);
+    a.add("visibility", a.visibility);
+    return a;
+  }
+
  private:
   AccumulationTechnique tech_;
   AreaLight light_;

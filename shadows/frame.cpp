@@ -158,6 +158,7 @@ void resolve_display(Pipeline& p, Framebuffer& fb, const FrameOptions&) {
   }, draw_profile::kResolve);
   for (std::size_t i = 0; i < wrote.size(); ++i)
     if (wrote[i]) fb.mark_touched(1u, static_cast<int>(i % static_cast<std::size_t>(tw)), static_cast<int>(i / static_cast<std::size_t>(tw)));
+  if (DrawObserver* obs = p.observer()) obs->after_command(&fb, "display resolve: radiance (target 2) encoded into colour 0 where covered");
 }
 
 void write_stencil_png(const std::string& path, const Framebuffer& fb) {

@@ -505,6 +505,51 @@ class WedgeTechnique final : public TechniqueWith<PenumbraWedgeSettings> {
     f.stats.add("culled_casters", static_cast<double>(w.culled_casters));
   }
 
+  // The umbra's count (1 minus the volume faces the light centre's ray crossed), then each
+  // wedge's signed coverage added in the order the blend added it, then the lit pass's clamp.
+  PixelAccount account(const PixelHistory& h, const PreparedScene& s) const override {
+    PixelAccount a;
+    const std::vector<PixelHistory::Step> steps = h.target_steps(1, s);
+    bool any_umbra = false;
+    float umbra = 1.0f, raw = 1.0f;
+    int faces = 0, wedges = 0;
+    for (const auto& st : steps) {
+      if (st.pass == "umbra") {
+        any_umbra = true;
+        umbra = raw = st.value;
+        if (st.fragment) {
+          ++faces;
+          a.lines.push_back("umbra: volume face of " + st.what);
+        } else {
+          a.lines.push_back("umbra: " + st.what);
+        }
+      } else if (st.pass == "wedges" && st.fragment) {
+        ++wedges;
+        raw = st.value;
+        a.lines.push_back("wedges: the wedge of " + st.what.substr(0, st.what.find(',')) +
+                          (st.draw->info.geometry_shader ? " (geometry shader)" : st.draw->source == DrawSource::Own ? " (CPU)" : "") +
+                          ", coverage " + float_text(st.fragment->outputs[1].x) + ": " + float_text(st.fragment->target_before[1].x) +
+                          " + " + float_text(st.fragment->outputs[1].x) + " = " + float_text(st.value));
+      }
+    }
+    if (!any_umbra && settings().visibility_scale < 1.0f) {
+      a.lines.push_back("the umbra and wedge passes ran in the reduced visibility buffer (--visibility-scale " +
+                        float_text(settings().visibility_scale) + "), which this account does not follow");
+      a.visibility = h.final_state.color[1] ? h.final_state.color[1]->x : 1.0f;
+      return a;
+    }
+    a.lines.push_back("umbra value " + float_text(umbra) + " after " + std::to_string(faces) + " volume faces; " +
+                      std::to_string(wedges) + " wedge fragments bring it to " + float_text(raw));
+    a.visibility = std::clamp(raw, 0.0f, 1.0f);
+    a.lines.push_back("lit: visibility clamp(" + float_text(raw) + ", 0, 1) = " + float_text(a.visibility));
+    a.add("umbra", umbra);
+    a.add("umbra_faces", faces);
+    a.add("wedges", wedges);
+    a.add("raw", raw);
+    a.add("visibility", a.visibility);
+    return a;
+  }
+
  private:
   PenumbraWedgeTechnique tech_;
   AreaLight light_;

@@ -294,37 +294,149 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
       }
       return;
     }
-    switch (cfg.filter) {
-      case ShadowFilter::Hard:
-        draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
-        break;
-      case ShadowFilter::Bilinear:
-        draw_receivers(p, fb, s, cam, light_, shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
-        break;
-      case ShadowFilter::Pcf:
-        draw_receivers(p, fb, s, cam, light_,
-                       shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient, lfr});
-        break;
-      case ShadowFilter::Pcss: {
-        shaders::PcssShadow pc;
-        pc.map = &map_;
-        pc.perspective = light_.perspective;
-        pc.near = light_.near;
-        pc.far = light_.far;
-        pc.extent = light_.extent;
-        pc.light_size = cfg.light_size;
-        pc.blocker_grid = cfg.blocker_grid;
-        pc.filter_grid = cfg.filter_grid;
-        pc.poisson = cfg.poisson;
-        pc.adaptive = cfg.adaptive;
-        pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
-        pc.pyramid = pyramid ? &pyramid_ : nullptr;
-        pc.seed = cfg.seed;
-        draw_receivers(p, fb, s, cam, light_, shaders::PcssFS{pc, s.light.position, lc, {}, s.ambient, lfr});
-        break;
+    with_frustum_shader(s, cfg, pyramid ? &pyramid_ : nullptr, [&](const auto& fs) { draw_receivers(p, fb, s, cam, light_, fs); });
+  });
+}
+
+template <class F>
+void ShadowMapTechnique::with_frustum_shader(const PreparedScene& s, const ShadowMapSettings& cfg, const shaders::DepthRangePyramid* pyramid,
+                                             F&& f) const {
+  const glm::vec3 lc = s.light.color * s.light.intensity;
+  const bool lfr = cfg.light_facing_rejection;
+  switch (cfg.filter) {
+    case ShadowFilter::Hard:
+      f(shaders::ShadowedLambertFS<shaders::HardShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
+      break;
+    case ShadowFilter::Bilinear:
+      f(shaders::ShadowedLambertFS<shaders::BilinearShadow>{{&map_}, s.light.position, lc, {}, s.ambient, lfr});
+      break;
+    case ShadowFilter::Pcf:
+      f(shaders::ShadowedLambertFS<shaders::PcfShadow>{{&map_, cfg.pcf, cfg.pcf_bilinear}, s.light.position, lc, {}, s.ambient, lfr});
+      break;
+    case ShadowFilter::Pcss:
+      f(shaders::PcssFS{pcss_policy(cfg, pyramid), s.light.position, lc, {}, s.ambient, lfr});
+      break;
+  }
+}
+
+shaders::PcssShadow ShadowMapTechnique::pcss_policy(const ShadowMapSettings& cfg, const shaders::DepthRangePyramid* pyramid) const {
+  shaders::PcssShadow pc;
+  pc.map = &map_;
+  pc.perspective = light_.perspective;
+  pc.near = light_.near;
+  pc.far = light_.far;
+  pc.extent = light_.extent;
+  pc.light_size = cfg.light_size;
+  pc.blocker_grid = cfg.blocker_grid;
+  pc.filter_grid = cfg.filter_grid;
+  pc.poisson = cfg.poisson;
+  pc.adaptive = cfg.adaptive;
+  pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
+  pc.pyramid = pyramid;
+  pc.seed = cfg.seed;
+  return pc;
+}
+
+PixelAccount ShadowMapTechnique::account(const PixelHistory& h, const PreparedScene& s, const ShadowMapSettings& cfg) const {
+  using V = shaders::ShadowReceiverVaryings;
+  PixelAccount a;
+  const PixelDraw* draw = nullptr;
+  const RecordedFragment* f = last_written(h, "lit", &draw);
+  if (!f) {
+    a.lines.push_back("no surface at this pixel: the visibility keeps its clear value");
+    a.visibility = h.final_state.color[1] ? h.final_state.color[1]->x : 1.0f;
+    return a;
+  }
+  a.lines.push_back("lit: the visible surface is " + draw->describe_primitive(f->primitive_id, s) + ", depth " + float_text(f->depth));
+  if (used_cube_) {
+    a.lines.push_back("the cube map's lookup (a point light among the casters) gives visibility " + float_text(f->outputs[1].x));
+    a.visibility = f->outputs[1].x;
+    return a;
+  }
+  if (f->inputs.size() != static_cast<std::size_t>(VaryingLayout<V>::floats) ||
+      f->quad_inputs.size() != 4 * static_cast<std::size_t>(VaryingLayout<V>::floats))
+    throw std::logic_error("shadow map account: the lit fragment's inputs were not recorded");
+  auto varyings = [](const float* p) {
+    FloatView<V> fv;
+    for (int k = 0; k < VaryingLayout<V>::floats; ++k) fv.f[k] = p[k];
+    return from_floats<V>(fv);
+  };
+  const V in = varyings(f->inputs.data());
+  Quad<V> q;
+  for (int l = 0; l < 4; ++l) q.lane[static_cast<std::size_t>(l)] = varyings(f->quad_inputs.data() + l * VaryingLayout<V>::floats);
+  FragCoord fc;
+  fc.coord = glm::vec4(static_cast<float>(h.pixel.x) + 0.5f, static_cast<float>(h.pixel.y) + 0.5f, f->depth, 1.0f);
+  fc.pixel = h.pixel;
+  fc.front_facing = f->front_facing;
+  fc.primitive_id = f->primitive_id;
+
+  // The receiver facing the light (light-facing rejection returns 0 without a lookup otherwise).
+  glm::vec3 n = in.world_normal;
+  if (!f->front_facing) n = -n;
+  const float ndotl = shaders::lambert_cosine(in.world_position, n, s.light.position);
+  a.lines.push_back("lit: n.l " + float_text(ndotl) + (ndotl > 0.0f ? " (faces the light)" : " (faces away: no light, visibility 0)"));
+  a.add("n_dot_l", ndotl);
+  const bool looks_up = ndotl > 0.0f || !cfg.light_facing_rejection;
+  const int W = map_.width(), H = map_.height();
+  float vis = 0.0f;
+  const shaders::DepthRangePyramid* pyr = cfg.filter == ShadowFilter::Pcss && cfg.early_outs ? &pyramid_ : nullptr;
+  with_frustum_shader(s, cfg, pyr, [&](const auto& fs) {
+    const FragmentOutput o = fs(in, fc, q);
+    vis = o.color[1].x;
+    const auto& policy = [&]() -> const auto& {
+      if constexpr (requires { fs.visibility; }) return fs.visibility;
+      else return fs.pcss;
+    }();
+    const shaders::ShadowCoord sc = shaders::shadow_coord(in, shaders::receiver_plane_quad(policy, q));
+    a.lines.push_back("shadow map " + std::to_string(W) + "x" + std::to_string(H) + ": uv (" + float_text(sc.uv.x) + ", " +
+                      float_text(sc.uv.y) + "), receiver depth " + float_text(sc.ref) + ", receiver-plane gradient (" +
+                      float_text(sc.dref_duv.x) + ", " + float_text(sc.dref_duv.y) + ")" +
+                      (sc.inside ? "" : ": outside the light's frustum, lit by definition"));
+    a.add("u", sc.uv.x);
+    a.add("v", sc.uv.y);
+    a.add("receiver_depth", sc.ref);
+    if (!looks_up) {
+      a.lines.push_back("light-facing rejection: the shader does not read the map for a surface facing away");
+    } else if (sc.inside) {
+      const int tx = std::clamp(static_cast<int>(std::floor(sc.uv.x * static_cast<float>(W))), 0, W - 1);
+      const int ty = std::clamp(static_cast<int>(std::floor(sc.uv.y * static_cast<float>(H))), 0, H - 1);
+      const float stored = map_.data()[map_.index(tx, ty)];
+      a.lines.push_back("texel (" + std::to_string(tx) + ", " + std::to_string(ty) + ") stores depth " + float_text(stored) +
+                        " (the caster pass's polygon offset, factor " + float_text(cfg.offset_factor) + " units " +
+                        float_text(cfg.offset_units) + ", is in it): the receiver is " +
+                        (sc.ref <= std::clamp(stored, 0.0f, 1.0f) ? "not behind it" : "behind it"));
+      a.add("stored_depth", stored);
+      if constexpr (std::is_same_v<std::decay_t<decltype(policy)>, shaders::PcfShadow>) {
+        if (!cfg.pcf_bilinear) {
+        const float lit = policy(sc) * static_cast<float>(cfg.pcf * cfg.pcf);
+        a.lines.push_back(std::to_string(static_cast<int>(std::lround(lit))) + " of " + std::to_string(cfg.pcf * cfg.pcf) + " taps (" +
+                          std::to_string(cfg.pcf) + "x" + std::to_string(cfg.pcf) + " PCF) are lit");
+        a.add("taps_lit", std::lround(lit));
+        a.add("taps", cfg.pcf * cfg.pcf);
+        }
+      }
+      if constexpr (std::is_same_v<std::decay_t<decltype(policy)>, shaders::PcssShadow>) {
+        shaders::PcssTrace t;
+        (void)policy(sc, h.pixel, &t);
+        a.lines.push_back("PCSS blocker search: " + std::to_string(t.blockers) + " of " + std::to_string(t.search_taps) +
+                          " taps are blockers" + (t.blockers ? ", mean depth " + float_text(t.mean_blocker_depth) : std::string()) +
+                          ", receiver at " + float_text(t.receiver_depth));
+        a.lines.push_back("penumbra width " + float_text(t.penumbra_width) + " (eq. 3.1), filter width " + float_text(t.filter_width) +
+                          " in uv, " + std::to_string(t.filter_taps) + " filter taps" +
+                          (t.decided_by[0] ? std::string(", decided by the ") + t.decided_by + " early out" : std::string()));
+        a.add("blockers", t.blockers);
+        a.add("search_taps", t.search_taps);
+        a.add("mean_blocker_depth", t.mean_blocker_depth);
+        a.add("penumbra_width", t.penumbra_width);
+        a.add("filter_width", t.filter_width);
+        a.add("filter_taps", t.filter_taps);
       }
     }
   });
+  a.visibility = vis;
+  a.lines.push_back("visibility " + float_text(vis) + (vis == f->outputs[1].x ? "" : " (but the lit pass wrote " + float_text(f->outputs[1].x) + ")"));
+  a.add("visibility", vis);
+  return a;
 }
 
 namespace {
@@ -340,11 +452,15 @@ class MapTechnique final : public TechniqueWith<ShadowMapSettings> {
     light_size_ = l.shape == scene::LightShape::Sphere ? 2.0f * l.radius : std::max(l.size.x, l.size.y);
   }
   void render(TechniqueFrame& f) override {
+    tech_.render(f.pipeline, f.fb, f.scene, frame_settings(), f.options, f.times);
+    f.stats.add("culled_casters", static_cast<double>(tech_.culled_casters()));
+  }
+  PixelAccount account(const PixelHistory& h, const PreparedScene& s) const override { return tech_.account(h, s, frame_settings()); }
+  ShadowMapSettings frame_settings() const {
     ShadowMapSettings s = settings();
     s.light_size = light_size_;
     s.filter = F == ShadowFilter::Pcf && s.pcf_bilinear && s.pcf == 1 ? ShadowFilter::Bilinear : F;
-    tech_.render(f.pipeline, f.fb, f.scene, s, f.options, f.times);
-    f.stats.add("culled_casters", static_cast<double>(tech_.culled_casters()));
+    return s;
   }
 
  private:

@@ -12,6 +12,10 @@
 #include "shadows/settings.h"
 #include "shadows/technique.h"
 
+namespace penumbra::shaders {
+struct PcssShadow;   // shaders/pcss_shaders.h
+}  // namespace penumbra::shaders
+
 namespace penumbra::shadows {
 
 enum class ShadowFilter : std::uint8_t {
@@ -115,7 +119,16 @@ class ShadowMapTechnique {
   // Decides Auto: true when the light's frustum would need more than ~120° of view.
   static bool needs_cube(const scene::Light& l, const scene::Bounds& casters);
 
+  // After a frame with `cfg` watched by a PixelWatch: the lit fragment's light-space coordinate,
+  // the texel it reads, taps lit (PCF), the blocker search and filter (PCSS), and the visibility
+  // its shader computes from the recorded inputs (shadows/explain.h).
+  PixelAccount account(const PixelHistory& h, const PreparedScene& s, const ShadowMapSettings& cfg) const;
+
  private:
+  // f(fs) with the lit pass's fragment shader of the frustum map for cfg.filter.
+  template <class F>
+  void with_frustum_shader(const PreparedScene& s, const ShadowMapSettings& cfg, const shaders::DepthRangePyramid* pyramid, F&& f) const;
+  shaders::PcssShadow pcss_policy(const ShadowMapSettings& cfg, const shaders::DepthRangePyramid* pyramid) const;
   void render_cube_map(Pipeline& p, const PreparedScene& s, const ShadowMapSettings& cfg);
   // Gives depth_fb_ back its own contents before anything but the frustum pass uses it.
   void take_back_depth();

@@ -294,6 +294,9 @@ class VolumeTechnique final : public TechniqueWith<ShadowVolumeSettings> {
     f.stats.add("stencil_fragments", static_cast<double>(v.stencil_fragments));
     f.stats.add("culled_casters", static_cast<double>(v.culled_casters));
   }
+  PixelAccount account(const PixelHistory& h, const PreparedScene& s) const override {
+    return stencil_volume_account(h, s, C == VolumeCounting::ZFail);
+  }
 
  private:
   ShadowVolumeTechnique tech_;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pipeline/draw.h"
+#include "shadows/explain.h"
 #include "shadows/frame.h"
 #include "shadows/frame_skeleton.h"
 #include "shadows/settings.h"
@@ -62,6 +63,10 @@ class Technique {
   virtual void prepare(const PreparedScene& scene) = 0;
   // One frame of the prepared scene.
   virtual void render(TechniqueFrame& frame) = 0;
+  // After a frame rendered with a PixelWatch: why its pixel has its visibility, in the
+  // technique's own terms (shadows/explain.h). The default follows the visibility buffer's
+  // writes.
+  virtual PixelAccount account(const PixelHistory& h, const PreparedScene& s) const { return visibility_steps_account(h, s); }
 };
 
 // A technique with settings struct S and its knob list: configure() is written once here.

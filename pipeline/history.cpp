@@ -1,6 +1,6 @@
 // Fragment histories: the record's fragments per primitive, and for primitives that left no
 // fragment the reason, recomputed with the rasterizer's own setup (pipeline/raster.h).
-#include "testing/history.h"
+#include "pipeline/history.h"
 
 #include <algorithm>
 #include <map>
@@ -9,7 +9,7 @@
 
 #include "pipeline/raster.h"
 
-namespace penumbra::testkit {
+namespace penumbra {
 
 namespace {
 
@@ -223,4 +223,4 @@ std::string format_history(glm::ivec2 pixel, const std::vector<CommandHistory>& 
   return s.str();
 }
 
-}  // namespace penumbra::testkit
+}  // namespace penumbra

@@ -1,0 +1,199 @@
+// `penumbra explain` (app/explain_command.h).
+#include "app/explain_command.h"
+
+#include <charconv>
+#include <sstream>
+#include <stdexcept>
+
+#include "shadows/frame.h"
+#include "shadows/technique.h"
+
+namespace penumbra::app {
+
+glm::ivec2 parse_pixel(const std::string& s) {
+  const auto comma = s.find(',');
+  auto whole = [&](std::string_view t, int& out) {
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), out);
+    return ec == std::errc() && p == t.data() + t.size() && !t.empty();
+  };
+  glm::ivec2 px{0};
+  if (comma == std::string::npos || !whole(std::string_view(s).substr(0, comma), px.x) ||
+      !whole(std::string_view(s).substr(comma + 1), px.y))
+    throw std::invalid_argument("--pixel: expected X,Y (whole numbers, 0,0 the bottom-left pixel), got '" + s + "'");
+  return px;
+}
+
+ExplainResult explain_pixel(const scene::Scene& sc, const ExplainOptions& o) {
+  const glm::ivec2 px = o.pixel;
+  if (px.x < 0 || px.y < 0 || px.x >= o.width || px.y >= o.height)
+    throw std::invalid_argument("--pixel " + std::to_string(px.x) + "," + std::to_string(px.y) + " is outside the " +
+                                std::to_string(o.width) + "x" + std::to_string(o.height) +
+                                " image (x from 0 to " + std::to_string(o.width - 1) + ", y from 0 to " + std::to_string(o.height - 1) +
+                                ", 0,0 at the bottom left)");
+  const shadows::TechniqueInfo* info = shadows::find_technique(o.algo.algo);
+  if (!info) throw std::invalid_argument("unknown algorithm '" + o.algo.algo + "'");
+  ExplainResult r;
+  r.scene = shadows::prepare(sc);
+  r.technique_summary = info->summary;
+  r.passes = info->passes;
+  Pipeline p(PipelineOptions{.threads = o.threads});
+  Framebuffer fb = shadows::make_frame_buffer(o.width, o.height);
+  shadows::FrameOptions fo;
+  fo.width = o.width;
+  fo.height = o.height;
+  TechniqueState state;
+  {
+    shadows::PixelWatch watch(p, fb, r.scene, px);
+    fo.observer = &watch;
+    shadows::PassTimes t;
+    FrameStats st;
+    render_algorithm(p, fb, r.scene, sc, o.algo, fo, t, st, state);
+    r.history = watch.history();
+  }
+  const shadows::Technique* tech = state.find(info->name);
+  r.account = tech->account(r.history, r.scene);
+  r.visibility = fb.has_color(1) ? fb.color(1).load(px.x, px.y).x : 1.0f;
+  for (const auto& d : r.history.draws)
+    if (!d.fragments.empty()) r.reached = true;
+  return r;
+}
+
+namespace {
+
+std::string fragment_text(const shadows::PixelDraw& d, const RecordedFragment& f, const shadows::PreparedScene& s) {
+  std::ostringstream o;
+  o << d.describe_primitive(f.primitive_id, s) << ", " << (f.front_facing ? "front" : "back") << " face, depth "
+    << shadows::float_text(f.depth);
+  if (f.tested) {
+    o << " against " << shadows::float_text(f.stored_depth) << " (" << to_string(d.state.depth.func) << "): " << to_string(f.outcome);
+    if (d.state.stencil.test) o << ", stencil " << int(f.stencil_before) << " -> " << int(f.stencil_after);
+  }
+  if (f.shaded) o << ", shaded";
+  if (f.discarded) o << ", discarded";
+  if (f.written) {
+    o << ", written";
+    for (int t = 0; t < kMaxColorTargets; ++t) {
+      const std::size_t i = static_cast<std::size_t>(t);
+      if (!d.state.color_mask[i].any() || !d.after.color[i]) continue;
+      if (f.target_before[i] == f.target_after[i] && f.outputs[i] == glm::vec4(0.0f)) continue;
+      o << "; target " << t << " " << shadows::vec_text(f.target_before[i]) << " -> " << shadows::vec_text(f.target_after[i])
+        << (d.state.blend[i].enable ? " (blended, output " + shadows::vec_text(f.outputs[i]) + ")" : "");
+    }
+  } else if (f.shaded) {
+    o << ", output 1 " << shadows::vec_text(f.outputs[1]);
+  }
+  return o.str();
+}
+
+}  // namespace
+
+std::string explain_text(const ExplainResult& r, const ExplainOptions& o) {
+  std::ostringstream out;
+  const auto& h = r.history;
+  out << "pixel " << h.pixel.x << "," << h.pixel.y << " of " << h.width << "x" << h.height << ", " << o.algo.algo << ": "
+      << r.technique_summary << "\n";
+  if (!r.reached) out << "no primitive reached this pixel: it shows the clear values\n";
+  for (const shadows::PassInfo& pass : r.passes) {
+    out << "\npass " << pass.name << ": " << pass.what << (pass.report.empty() ? "" : " (report " + pass.report + ")") << "\n";
+    for (const auto& [p, n] : h.other_draws)
+      if (p == pass.name) out << "  " << n << " draws into the technique's own buffers (the shadow map, a reduced buffer)\n";
+    std::size_t c = 0;
+    for (std::size_t di = 0; di <= h.draws.size(); ++di) {
+      for (; c < h.commands.size() && h.commands[c].draws_before <= di; ++c)
+        if (h.commands[c].pass == pass.name) out << "  " << h.commands[c].what << "\n";
+      if (di == h.draws.size()) break;
+      const shadows::PixelDraw& d = h.draws[di];
+      if (d.pass != pass.name || d.fragments.empty()) continue;
+      out << "  draw " << d.index << " (" << to_string(d.source) << (d.object >= 0 ? " of object " + std::to_string(d.object) : std::string())
+          << (d.info.geometry_shader ? ", geometry shader" : "") << "):\n";
+      for (const RecordedFragment& f : d.fragments) out << "    " << fragment_text(d, f, r.scene) << "\n";
+    }
+  }
+  out << "\naccount:\n";
+  for (const auto& l : r.account.lines) out << "  " << l << "\n";
+  out << "visibility buffer: " << shadows::float_text(r.visibility)
+      << (r.visibility == r.account.visibility ? " (the account adds up)" : " (the account says " + shadows::float_text(r.account.visibility) + ")")
+      << "\n";
+  return out.str();
+}
+
+nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions& o) {
+  using json = nlohmann::ordered_json;
+  const auto& h = r.history;
+  auto vec = [](const glm::vec4& v) { return json::array({v.x, v.y, v.z, v.w}); };
+  json j;
+  j["pixel"] = json::array({h.pixel.x, h.pixel.y});
+  j["width"] = h.width;
+  j["height"] = h.height;
+  j["algo"] = o.algo.algo;
+  j["visibility"] = r.visibility;
+  j["reached"] = r.reached;
+  json passes = json::array();
+  for (const shadows::PassInfo& pass : r.passes) {
+    json pj;
+    pj["name"] = pass.name;
+    pj["what"] = pass.what;
+    pj["report"] = pass.report;
+    json commands = json::array();
+    for (const auto& c : h.commands)
+      if (c.pass == pass.name) commands.push_back(c.what);
+    pj["commands"] = commands;
+    json draws = json::array();
+    for (const shadows::PixelDraw& d : h.draws) {
+      if (d.pass != pass.name || d.fragments.empty()) continue;
+      json dj;
+      dj["draw"] = d.index;
+      dj["source"] = to_string(d.source);
+      dj["object"] = d.object;
+      dj["geometry_shader"] = d.info.geometry_shader;
+      json frags = json::array();
+      for (const RecordedFragment& f : d.fragments) {
+        json fj;
+        fj["primitive"] = f.primitive_id;
+        fj["triangle"] = d.source_triangle(f.primitive_id, r.scene);
+        fj["front_facing"] = f.front_facing;
+        fj["depth"] = f.depth;
+        if (f.tested) {
+          fj["stored_depth"] = f.stored_depth;
+          fj["outcome"] = to_string(f.outcome);
+          if (d.state.stencil.test) {
+            fj["stencil_before"] = f.stencil_before;
+            fj["stencil_after"] = f.stencil_after;
+          }
+        }
+        fj["shaded"] = f.shaded;
+        fj["discarded"] = f.discarded;
+        fj["written"] = f.written;
+        if (f.shaded) {
+          json outs = json::array();
+          for (const auto& v : f.outputs) outs.push_back(vec(v));
+          fj["outputs"] = outs;
+        }
+        if (f.written) {
+          json before = json::array(), after = json::array();
+          for (int t = 0; t < kMaxColorTargets; ++t) {
+            before.push_back(vec(f.target_before[static_cast<std::size_t>(t)]));
+            after.push_back(vec(f.target_after[static_cast<std::size_t>(t)]));
+          }
+          fj["targets_before"] = before;
+          fj["targets_after"] = after;
+        }
+        frags.push_back(fj);
+      }
+      dj["fragments"] = frags;
+      dj["why"] = d.why;
+      draws.push_back(dj);
+    }
+    pj["draws"] = draws;
+    passes.push_back(pj);
+  }
+  j["passes"] = passes;
+  json acc;
+  acc["lines"] = r.account.lines;
+  acc["visibility"] = r.account.visibility;
+  for (const auto& [k, v] : r.account.values) acc[k] = v;
+  j["account"] = acc;
+  return j;
+}
+
+}  // namespace penumbra::app

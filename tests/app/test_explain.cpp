@@ -1,0 +1,206 @@
+// `penumbra explain` (app/explain_command.h, shadows/explain.h): for every algorithm on the
+// bunny, at a lit, an umbra and a penumbra pixel (chosen from the wedges' visibility, a soft
+// answer, on the floor), the technique's account adds up, to the last bit, to the visibility
+// the frame holds there, which is the value an unwatched render writes to its --visibility EXR;
+// the history names the passes and the fragments; bad pixels are refused with a clear message.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/cli.h"
+#include "app/explain_command.h"
+#include "app/render_algo.h"
+#include "pipeline/image_io.h"
+#include "scene/load.h"
+#include "shadows/frame.h"
+#include "shadows/technique.h"
+
+using namespace penumbra;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kW = 160, kH = 120;
+
+struct Frame {
+  Framebuffer fb = shadows::make_frame_buffer(kW, kH);
+};
+
+app::AlgoArgs args(const std::string& algo) {
+  app::AlgoArgs a;
+  a.algo = algo;
+  a.shadow_res = 512;
+  a.samples = 16;
+  return a;
+}
+
+// The unwatched frame's visibility buffer, as `render --visibility` writes it.
+std::vector<float> visibility_of(const std::string& algo) {
+  static const scene::Scene sc = scene::make_default_scene();
+  static const shadows::PreparedScene ps = shadows::prepare(sc);
+  Framebuffer fb = shadows::make_frame_buffer(kW, kH);
+  shadows::FrameOptions fo;
+  fo.width = kW;
+  fo.height = kH;
+  Pipeline p(PipelineOptions{.threads = 2});
+  shadows::PassTimes t;
+  app::FrameStats st;
+  app::TechniqueState state;
+  app::render_algorithm(p, fb, ps, sc, args(algo), fo, t, st, state);
+  const fs::path exr = fs::path(PENUMBRA_TEST_OUT_DIR) / "explain" / (algo + ".exr");
+  fs::create_directories(exr.parent_path());
+  write_exr(exr.string(), fb.color(1));
+  const Image im = read_image(exr.string());
+  return im.pixels;
+}
+
+struct Pixels {
+  glm::ivec2 lit{-1}, umbra{-1}, penumbra{-1};
+};
+
+// From the wedges' visibility: floor pixels (the lower rows) fully lit, fully shadowed and
+// half-shadowed; each the first in scan order.
+Pixels choose_pixels() {
+  const std::vector<float> v = visibility_of("wedges");
+  Pixels p;
+  for (int y = 2; y < kH / 3; ++y)
+    for (int x = 2; x < kW - 2; ++x) {
+      const float s = v[static_cast<std::size_t>(y) * kW + x];
+      if (s == 1.0f && p.lit.x < 0 && x > kW / 2) p.lit = {x, y};
+      if (s == 0.0f && p.umbra.x < 0) p.umbra = {x, y};
+      if (s > 0.3f && s < 0.7f && p.penumbra.x < 0) p.penumbra = {x, y};
+    }
+  return p;
+}
+
+}  // namespace
+
+TEST(Explain, EveryAccountAddsUpToTheVisibilityBufferAtLitUmbraAndPenumbraPixels) {
+  static const scene::Scene sc = scene::make_default_scene();
+  const Pixels px = choose_pixels();
+  ASSERT_GE(px.lit.x, 0);
+  ASSERT_GE(px.umbra.x, 0);
+  ASSERT_GE(px.penumbra.x, 0);
+  for (const std::string& algo : app::algorithm_names()) {
+    const std::vector<float> exr = visibility_of(algo);
+    for (const auto& [what, pixel] : {std::pair{"lit", px.lit}, std::pair{"umbra", px.umbra}, std::pair{"penumbra", px.penumbra}}) {
+      app::ExplainOptions o;
+      o.algo = args(algo);
+      o.width = kW;
+      o.height = kH;
+      o.threads = 2;
+      o.pixel = pixel;
+      const app::ExplainResult r = app::explain_pixel(sc, o);
+      const float want = exr[static_cast<std::size_t>(pixel.y) * kW + pixel.x];
+      const std::string where = algo + " at the " + what + " pixel " + std::to_string(pixel.x) + "," + std::to_string(pixel.y);
+      EXPECT_TRUE(r.reached) << where;
+      // Bit for bit: the watched frame's buffer, the account and the unwatched EXR.
+      EXPECT_EQ(std::memcmp(&r.visibility, &want, sizeof(float)), 0) << where << ": watched " << r.visibility << ", EXR " << want;
+      EXPECT_EQ(std::memcmp(&r.account.visibility, &want, sizeof(float)), 0)
+          << where << ": the account says " << r.account.visibility << ", the EXR " << want << "\n"
+          << app::explain_text(r, o);
+      ASSERT_FALSE(r.account.lines.empty()) << where;
+      // Every pass of the technique is in the history, and the lit surface's fragment with it.
+      const std::string text = app::explain_text(r, o);
+      for (const auto& p : r.passes) EXPECT_NE(text.find("pass " + p.name + ":"), std::string::npos) << where << ": " << p.name;
+      const nlohmann::ordered_json j = app::explain_json(r, o);
+      EXPECT_EQ(j["visibility"].get<float>(), want) << where;
+      EXPECT_EQ(j["passes"].size(), r.passes.size()) << where;
+    }
+  }
+}
+
+TEST(Explain, TheTechniquesReasonInTheirOwnTerms) {
+  static const scene::Scene sc = scene::make_default_scene();
+  const Pixels px = choose_pixels();
+  auto run = [&](const std::string& algo, glm::ivec2 pixel) {
+    app::ExplainOptions o;
+    o.algo = args(algo);
+    o.width = kW;
+    o.height = kH;
+    o.pixel = pixel;
+    return app::explain_pixel(sc, o);
+  };
+  auto value = [](const app::ExplainResult& r, const std::string& key) {
+    for (const auto& [k, v] : r.account.values)
+      if (k == key) return v;
+    ADD_FAILURE() << "no value '" << key << "'";
+    return -1.0;
+  };
+  // Volumes: the umbra pixel's count is not 0, the lit pixel's is.
+  for (const char* sv : {"sv-zpass", "sv-zfail"}) {
+    EXPECT_NE(value(run(sv, px.umbra), "count"), 0.0) << sv;
+    EXPECT_EQ(value(run(sv, px.lit), "count"), 0.0) << sv;
+  }
+  // PCF: taps lit over taps is the visibility; the umbra has none lit.
+  const app::ExplainResult pcf = run("pcf", px.penumbra);
+  EXPECT_FLOAT_EQ(static_cast<float>(value(pcf, "taps_lit") / value(pcf, "taps")), pcf.visibility);
+  // Where PCF's own visibility is 0 (the wedges' umbra pixel may lie in PCF's filtered edge),
+  // no tap is lit.
+  // (A surface facing away is 0 without a lookup: light-facing rejection.)
+  const std::vector<float> pv = visibility_of("pcf");
+  int dark_pixels = 0;
+  for (int y = 2; y < kH / 3 && dark_pixels < 3; ++y)
+    for (int x = 2; x < kW - 2 && dark_pixels < 3; ++x) {
+      if (pv[static_cast<std::size_t>(y) * kW + x] != 0.0f) continue;
+      const app::ExplainResult pd = run("pcf", {x, y});
+      if (value(pd, "n_dot_l") <= 0.0) continue;
+      ++dark_pixels;
+      app::ExplainOptions po;
+      po.algo = args("pcf");
+      EXPECT_EQ(value(pd, "taps_lit"), 0.0) << app::explain_text(pd, po);
+    }
+  EXPECT_EQ(dark_pixels, 3);
+  // PCSS: blockers found at the penumbra pixel, with a positive penumbra width.
+  const app::ExplainResult pcss = run("pcss", px.penumbra);
+  EXPECT_GT(value(pcss, "blockers"), 0.0);
+  EXPECT_GT(value(pcss, "penumbra_width"), 0.0);
+  // Accumulation: samples lit of 16 times 1/16 is the visibility (powers of two: exact).
+  const app::ExplainResult acc = run("accum", px.penumbra);
+  EXPECT_EQ(value(acc, "samples"), 16.0);
+  EXPECT_EQ(static_cast<float>(value(acc, "samples_lit") / 16.0), acc.visibility);
+  EXPECT_GT(value(acc, "samples_lit"), 0.0);
+  EXPECT_LT(value(acc, "samples_lit"), 16.0);
+  // Wedges: at the penumbra pixel some wedge contributed.
+  EXPECT_GT(value(run("wedges", px.penumbra), "wedges"), 0.0);
+}
+
+TEST(Explain, BadPixelsAreRefusedAndAnEmptyPixelIsSaidSo) {
+  static const scene::Scene sc = scene::make_default_scene();
+  app::ExplainOptions o;
+  o.algo = args("pcf");
+  o.width = kW;
+  o.height = kH;
+  o.pixel = {kW, 3};
+  try {
+    (void)app::explain_pixel(sc, o);
+    FAIL() << "a pixel outside the image was explained";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("outside the 160x120 image"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(app::parse_pixel("12"), std::invalid_argument);
+  EXPECT_THROW(app::parse_pixel("1,x"), std::invalid_argument);
+  EXPECT_EQ(app::parse_pixel("3,4"), glm::ivec2(3, 4));
+  // The top row is sky: nothing reached it, and the text says so.
+  o.pixel = {kW / 2, kH - 1};
+  const app::ExplainResult r = app::explain_pixel(sc, o);
+  EXPECT_FALSE(r.reached);
+  EXPECT_NE(app::explain_text(r, o).find("no primitive reached this pixel"), std::string::npos);
+
+  // The command line: a clear error and a non-zero exit.
+  std::vector<std::string> args_v = {"penumbra", "explain", "--algo", "pcf", "--res", "64x48", "--pixel", "64,0"};
+  std::vector<char*> argv;
+  for (auto& s : args_v) argv.push_back(s.data());
+  ::testing::internal::CaptureStderr();
+  ::testing::internal::CaptureStdout();
+  const int code = app::run_cli(static_cast<int>(argv.size()), argv.data());
+  (void)::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(err.find("--pixel 64,0 is outside the 64x48 image"), std::string::npos) << err;
+}
