@@ -25,12 +25,12 @@ namespace {
 
 struct LodAlgo {
   std::string algo;
-  std::vector<std::string> knobs;
+  shadows::KnobSequence knobs;
 };
 
 const std::vector<LodAlgo>& lod_algos() {
   static const std::vector<LodAlgo> k = {{"shadowmap", {}}, {"pcf", {}},     {"pcss", {}},
-                                         {"sv-zfail", {}},  {"wedges", {}},  {"accum", {"--samples", "16"}}};
+                                         {"sv-zfail", {}},  {"wedges", {}},  {"accum", {{"--samples", 16}}}};
   return k;
 }
 
@@ -47,9 +47,7 @@ struct Rendered {
 
 Rendered render(const scene::Scene& sc, const LodAlgo& la, int w, int h) {
   const shadows::PreparedScene ps = shadows::prepare(sc);
-  AlgoArgs a;
-  a.algo = la.algo;
-  a.knobs = parse_algo_args(la.algo, la.knobs, "lod").knobs;
+  const AlgoArgs a = algo_args(la.algo, la.knobs, "lod");
   Pipeline p(PipelineOptions{.threads = 2});
   Framebuffer fb = shadows::make_frame_buffer(w, h);
   shadows::FrameOptions fo;
@@ -80,12 +78,6 @@ std::vector<std::uint8_t> floor_pixels(const scene::Scene& sc, int w, int h) {
   return m;
 }
 
-std::string join(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + v[i];
-  return s;
-}
-
 }  // namespace
 
 LodResult run_lod(const SweepOptions& o) {
@@ -108,7 +100,7 @@ LodResult run_lod(const SweepOptions& o) {
     for (int target : lod_targets(o.quick)) {
       LodRow row;
       row.algo = la.algo;
-      row.knobs = join(la.knobs);
+      row.knobs = shadows::knobs_text(la.knobs);
       row.target = target;
       row.width = w;
       row.height = h;

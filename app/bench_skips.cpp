@@ -59,7 +59,7 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P&, A& a) { a.set("--no-wedge-plane-rejection", true); }, "--no-wedge-plane-rejection"},
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
-      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {"--samples", "4"},
+      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {{"--samples", 4}},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
@@ -70,11 +70,11 @@ const std::vector<SkipSwitch>& skip_switches() {
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling",
+       {{"--shadow-projection", std::string("frustum")}}, [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling",
        "bunny-offscreen"},
       // The map's casters are culled there, so whole tiles of the 2048^2 map stay untouched.
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears",
+       {{"--shadow-projection", std::string("frustum")}}, [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears",
        "bunny-offscreen"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
@@ -109,12 +109,6 @@ scene::Scene skips_scene(const std::string& name) {
 
 namespace {
 
-std::string join_words(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + v[i];
-  return s;
-}
-
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -148,7 +142,7 @@ SkipsResult run_skips(const SweepOptions& o) {
     row.name = sw.name;
     row.what = sw.what;
     row.algo = sw.algo;
-    row.knobs = join_words(sw.knobs);
+    row.knobs = shadows::knobs_text(sw.knobs);
     row.off_text = sw.off_text;
     row.scene = sw.scene;
     row.width = w;
@@ -164,7 +158,7 @@ SkipsResult run_skips(const SweepOptions& o) {
       const scene::Scene& sc = scenes.at(sw.scene).first;
       const shadows::PreparedScene& ps = scenes.at(sw.scene).second;
       PipelineOptions po_on{.threads = 2}, po_off{.threads = 2};
-      AlgoArgs a_on = parse_algo_args(sw.algo, sw.knobs, "skips"), a_off = a_on;
+      AlgoArgs a_on = algo_args(sw.algo, sw.knobs, "skips"), a_off = a_on;
       sw.off(po_off, a_off);
       Pipeline p_on(po_on), p_off(po_off);
       Framebuffer fb_on = shadows::make_frame_buffer(w, h), fb_off = shadows::make_frame_buffer(w, h);

@@ -16,7 +16,7 @@ struct SkipSwitch {
   std::string name;                 // e.g. "skip_empty_tiles"
   std::string what;                 // one line: what is skipped
   std::string algo;                 // the algorithm it is timed on
-  std::vector<std::string> knobs;   // algorithm flags (both sides), as after --algo
+  shadows::KnobSequence knobs;      // algorithm knobs (both sides), in the order after --algo
   // Turns the skip off (pipeline option or algorithm flag); the other side keeps the defaults.
   std::function<void(PipelineOptions&, AlgoArgs&)> off;
   std::string off_text;             // how to turn it off, for the table (e.g. "--no-caster-culling")

@@ -50,42 +50,29 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 
 std::string res_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-// The quality knobs of an algorithm at their defaults (the registry's), spelled out, so that a
-// knob sweep's default point and the default-knob rows of the other blocks are one configuration.
-std::vector<std::string> default_knobs(const std::string& algo) {
-  static const std::map<std::string, std::vector<std::string>> quality = {
-      {"shadowmap", {"--shadow-res"}},
-      {"pcf", {"--shadow-res", "--pcf"}},
-      {"pcss", {"--shadow-res", "--blocker-grid", "--filter-grid"}},
-      {"sv-zpass", {"--extrude"}},
-      {"sv-zfail", {"--extrude"}},
-      {"accum", {"--samples"}},
-      {"wedges", {"--coverage", "--extrude", "--visibility-scale"}},
-  };
-  const auto it = quality.find(algo);
-  if (it == quality.end()) return {};
+// The quality knobs of an algorithm (its registry entry's sweep grid) at their defaults, spelled
+// out, so that a knob sweep's default point and the default-knob rows of the other blocks are one
+// configuration.
+shadows::KnobSequence default_knobs(const std::string& algo) {
+  const shadows::TechniqueInfo* t = shadows::find_technique(algo);
+  if (!t) return {};
   const AlgoArgs defaults;
-  std::vector<std::string> knobs;
-  for (const std::string& flag : it->second) {
-    knobs.push_back(flag);
-    knobs.push_back(defaults.text(flag));
-  }
+  shadows::KnobSequence knobs;
+  for (const std::string& flag : t->sweep.quality) knobs.emplace_back(flag, defaults.get(flag));
   return knobs;
 }
 
-std::vector<std::string> with(std::vector<std::string> knobs, const std::string& flag, const std::string& value) {
-  for (std::size_t i = 0; i + 1 < knobs.size(); i += 2)
-    if (knobs[i] == flag) {
-      knobs[i + 1] = value;
+// `knobs` with `flag` set to `value`: in its place when present, else appended.
+shadows::KnobSequence with(shadows::KnobSequence knobs, const std::string& flag, const shadows::KnobValue& value) {
+  for (auto& [f, v] : knobs)
+    if (f == flag) {
+      v = value;
       return knobs;
     }
-  knobs.push_back(flag);
-  knobs.push_back(value);
+  knobs.emplace_back(flag, value);
   return knobs;
 }
 
-// The algorithm flags as `penumbra bench` parses them, so the sweep accepts exactly what the
-// command line does (and the wedges' flags need nothing here but their names).
 std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 14695981039346656037ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
@@ -105,7 +92,7 @@ bool has_group(const SweepPoint& p, const std::string& g) {
 
 }  // namespace
 
-std::string SweepPoint::knob_text() const { return join(knobs, " "); }
+std::string SweepPoint::knob_text() const { return shadows::knobs_text(knobs); }
 
 std::string SweepPoint::key() const {
   std::ostringstream o;
@@ -145,7 +132,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   std::vector<SweepPoint> plan;
   std::map<std::string, std::size_t> index;
   auto add = [&](const std::string& group, const std::string& scene, int scene_res, const std::string& light, Res r, int t,
-                 const std::string& algo, std::vector<std::string> knobs, bool truth) {
+                 const std::string& algo, shadows::KnobSequence knobs, bool truth) {
     if (!has(algo) || !wanted(group)) return;
     SweepPoint p;
     p.scene = scene;
@@ -157,7 +144,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
     p.threads = t;
     p.algo = algo;
     p.knobs = std::move(knobs);
-    (void)parse_algo_args(p.algo, p.knobs, "sweep");  // refuse a bad knob before hours of running
+    (void)algo_args(p.algo, p.knobs, "sweep");  // refuse a bad knob before hours of running
     const std::string k = p.key();
     auto it = index.find(k);
     if (it == index.end()) {
@@ -174,34 +161,20 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   const Res base{bw, bh};
   const auto d = [](const std::string& a) { return default_knobs(a); };
 
-  // knobs: every algorithm over its quality knobs on the base configuration.
-  {
-    const std::string g = "knobs";
-    add(g, "bunny", 0, "medium", base, 2, "none", d("none"), true);
-    const std::vector<std::string> maps = o.quick ? std::vector<std::string>{"1024", "2048"}
-                                                  : std::vector<std::string>{"512", "1024", "2048", "4096"};
-    for (const auto& s : maps) add(g, "bunny", 0, "medium", base, 2, "shadowmap", with(d("shadowmap"), "--shadow-res", s), true);
-    for (const auto& k : o.quick ? std::vector<std::string>{"3", "7"} : std::vector<std::string>{"3", "5", "7", "9"})
-      add(g, "bunny", 0, "medium", base, 2, "pcf", with(d("pcf"), "--pcf", k), true);
-    if (!o.quick)
-      for (const auto& s : {"1024", "4096"}) add(g, "bunny", 0, "medium", base, 2, "pcf", with(d("pcf"), "--shadow-res", s), true);
-    const std::vector<std::pair<std::string, std::string>> grids =
-        o.quick ? std::vector<std::pair<std::string, std::string>>{{"6", "8"}, {"3", "4"}}
-                : std::vector<std::pair<std::string, std::string>>{{"3", "4"}, {"3", "8"}, {"6", "4"}, {"6", "8"},
-                                                                   {"6", "16"}, {"9", "8"}, {"9", "16"}};
-    for (const auto& [b, f] : grids)
-      add(g, "bunny", 0, "medium", base, 2, "pcss", with(with(d("pcss"), "--blocker-grid", b), "--filter-grid", f), true);
-    for (const auto* sv : {"sv-zpass", "sv-zfail"})
-      for (const auto* e : {"gs", "cpu"}) add(g, "bunny", 0, "medium", base, 2, sv, with(d(sv), "--extrude", e), true);
-    for (const auto& n : o.quick ? std::vector<std::string>{"4", "16"} : std::vector<std::string>{"4", "16", "64", "256", "1024"})
-      add(g, "bunny", 0, "medium", base, 2, "accum", with(d("accum"), "--samples", n), true);
-    for (const auto* cov : {"exact", "lut"})
-      for (const auto& vs : o.quick ? std::vector<std::string>{"1"} : std::vector<std::string>{"1", "0.5", "0.25"})
-        add(g, "bunny", 0, "medium", base, 2, "wedges", with(with(d("wedges"), "--coverage", cov), "--visibility-scale", vs), true);
+  // knobs: every algorithm over its quality knobs on the base configuration, the points its
+  // registry entry lists (SweepGrid), or its default point when it lists none.
+  for (const shadows::TechniqueInfo& t : shadows::techniques()) {
+    const std::vector<shadows::KnobSequence>& points = o.quick ? t.sweep.quick : t.sweep.full;
+    if (points.empty()) add("knobs", "bunny", 0, "medium", base, 2, t.name, d(t.name), true);
+    for (const shadows::KnobSequence& point : points) {
+      shadows::KnobSequence k = d(t.name);
+      for (const auto& [flag, v] : point) k = with(std::move(k), flag, v);
+      add("knobs", "bunny", 0, "medium", base, 2, t.name, std::move(k), true);
+    }
   }
   // Outside its knob block accumulation runs with 16 samples (4 in the quick sweep): at 64 it
   // alone would take most of the sweep's hour, and its N-against-error curve is in the knobs.
-  auto dk = [&](const std::string& a) { return a == "accum" ? with(d(a), "--samples", o.quick ? "4" : "16") : d(a); };
+  auto dk = [&](const std::string& a) { return a == "accum" ? with(d(a), "--samples", o.quick ? 4 : 16) : d(a); };
 
   // scene-light: scenes x light sizes at default knobs.
   {
@@ -228,7 +201,8 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   // table-5.2: CPU against GS extrusion, hard volumes and wedges, two bunny meshes.
   for (int mesh : {0, kSimplifiedBunny})
     for (const auto* a : {"sv-zfail", "wedges"})
-      for (const auto* e : {"cpu", "gs"}) add("table-5.2", "bunny", mesh, "medium", base, 2, a, with(d(a), "--extrude", e), true);
+      for (const auto* e : {"cpu", "gs"})
+        add("table-5.2", "bunny", mesh, "medium", base, 2, a, with(d(a), "--extrude", std::string(e)), true);
 
   // Run order: scene instance by scene instance (each loaded, prepared and put into Embree
   // once), in first-appearance order; the plan order within one.
@@ -298,7 +272,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       cfg.truth_samples = truth_samples;
       try {
         if (!load_failure.empty()) throw std::runtime_error(load_failure);
-        cfg.algo = parse_algo_args(p.algo, p.knobs, "sweep");
+        cfg.algo = algo_args(p.algo, p.knobs, "sweep");
         auto& pl = pipelines[p.threads];
         if (!pl) pl = std::make_unique<Pipeline>(PipelineOptions{.threads = p.threads});
         Framebuffer fb = shadows::make_frame_buffer(p.width, p.height);

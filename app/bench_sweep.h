@@ -1,7 +1,8 @@
 // `penumbra bench` without --algo: the sweep of run time against error (issue 7). Not the
 // Cartesian product of every axis but blocks that each vary what they are about:
 //   knobs        every algorithm over its quality knobs on the base configuration (bunny,
-//                medium light, 640x480, 2 threads), with error: the Pareto plot's points;
+//                medium light, 640x480, 2 threads), with error: the Pareto plot's points; the
+//                knobs and their values are the technique's registry entry's (shadows::SweepGrid);
 //   scene-light  {bunny, fence, torus} x {small, medium, large} light, default knobs, with error;
 //   res-threads  {640x480, 1024x768, 1920x1080} x {1, 2} threads on the bunny, default knobs, with error;
 //   growth-tris  the torus from 1k to 1M triangles (--resolution 16 .. 512, 4 n^2 triangles), timing;
@@ -65,9 +66,9 @@ struct SweepPoint {
   float light_radius = 0.3f;
   int width = 640, height = 480, threads = 2;
   std::string algo;
-  std::vector<std::string> knobs;    // algorithm flags after --algo, e.g. {"--pcf", "5"}
+  shadows::KnobSequence knobs;       // algorithm knobs after --algo in their order, e.g. {{"--pcf", 5}}
   bool truth = false;
-  std::string knob_text() const;     // the knobs joined by spaces
+  std::string knob_text() const;     // the knobs as the command line spells them: "--pcf 5"
   std::string key() const;           // identity of the configuration (not of its groups)
 };
 

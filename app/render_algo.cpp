@@ -112,6 +112,19 @@ AlgoArgs parse_algo_args(const std::string& algo, const std::vector<std::string>
   }
 }
 
+AlgoArgs algo_args(const std::string& algo, const shadows::KnobSequence& knobs, const std::string& context) {
+  try {
+    if (!shadows::find_technique(algo)) throw std::invalid_argument("--algo: unknown algorithm '" + algo + "'");
+    AlgoArgs a;
+    a.algo = algo;
+    for (const auto& [flag, v] : knobs) a.set(flag, v);
+    return a;
+  } catch (const std::invalid_argument& e) {
+    const std::string text = shadows::knobs_text(knobs);
+    throw std::invalid_argument(context + ": cannot apply '--algo " + algo + (text.empty() ? "" : " " + text) + "': " + e.what());
+  }
+}
+
 struct TechniqueState::Impl {
   std::map<std::string, std::unique_ptr<shadows::Technique>> techniques;
 };

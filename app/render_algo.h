@@ -87,6 +87,11 @@ void add_algo_options(CLI::App* cmd, AlgoArgs& a);
 // command line reads them; throws std::invalid_argument starting with `context` on a bad knob.
 AlgoArgs parse_algo_args(const std::string& algo, const std::vector<std::string>& knobs, const std::string& context);
 
+// The algorithm options of `--algo algo` with `knobs` set in their order, each checked against
+// its descriptor by AlgoArgs::set; throws std::invalid_argument starting with `context` on an
+// unknown algorithm or a bad knob.
+AlgoArgs algo_args(const std::string& algo, const shadows::KnobSequence& knobs, const std::string& context);
+
 using FrameStats = shadows::FrameStats;
 
 // What the techniques keep from frame to frame (shadow-map framebuffers and textures, volume

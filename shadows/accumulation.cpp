@@ -147,12 +147,17 @@ class AccumTechnique final : public TechniqueWith<AccumSettings> {
 }  // namespace
 
 TechniqueInfo accumulation_technique() {
+  SweepGrid sweep;
+  sweep.quality = {"--samples"};
+  for (int n : {4, 16, 64, 256, 1024}) sweep.full.push_back({{"--samples", n}});
+  for (int n : {4, 16}) sweep.quick.push_back({{"--samples", n}});
   return describe<AccumTechnique>(
       "accum", "N hard shadows from stratified points of the area light (2.3.3)",
       {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth | kStencil},
       {{"depth_prepass", "depth and the ambient term"},
        {"samples", "per point light: its volumes (or shadow map) and 1/N added to the visibility where lit"},
-       {"lit", "the light's centre times the accumulated visibility, then the display resolve"}});
+       {"lit", "the light's centre times the accumulated visibility, then the display resolve"}},
+      sweep);
 }
 
 }  // namespace penumbra::shadows

@@ -522,13 +522,21 @@ class WedgeTechnique final : public TechniqueWith<PenumbraWedgeSettings> {
 }  // namespace
 
 TechniqueInfo penumbra_wedge_technique() {
+  // Each coverage at each visibility-buffer scale (the quick sweep: the full-resolution buffer).
+  SweepGrid sweep;
+  sweep.quality = {"--coverage", "--extrude", "--visibility-scale"};
+  for (const char* cov : {"exact", "lut"}) {
+    for (float vs : {1.0f, 0.5f, 0.25f}) sweep.full.push_back({{"--coverage", std::string(cov)}, {"--visibility-scale", vs}});
+    sweep.quick.push_back({{"--coverage", std::string(cov)}, {"--visibility-scale", 1.0f}});
+  }
   return describe<WedgeTechnique>(
       "wedges", "penumbra wedges, soft shadow volumes for spherical and rectangular lights (3.2, 4.5)",
       {.soft = true, .extrusion = true, .writes = kColor | kVisibility | kRadiance | kDepth},
       {{"depth_prepass", "depth only (also into the reduced visibility buffer)"},
        {"umbra", "the light centre's z-fail volumes counted into the visibility, V = 1 - count"},
        {"wedges", "per silhouette edge a wedge adding the signed light coverage"},
-       {"lit", "visibility clamped to [0, 1], lighting, display resolve"}});
+       {"lit", "visibility clamped to [0, 1], lighting, display resolve"}},
+      sweep);
 }
 
 }  // namespace penumbra::shadows

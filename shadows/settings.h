@@ -74,6 +74,12 @@ void apply_knobs(const KnobList<S>& knobs, const KnobValues& values, S& s) {
 // The spelling of a value: "3", "1.5", "gs"; "true" or "false" for a switch.
 std::string knob_text(const KnobValue& v);
 
+// Knob values in the order they are spelled (a bench row's knobs, a sweep grid's point), by flag.
+using KnobSequence = std::vector<std::pair<std::string, KnobValue>>;
+// As the command line spells them: "--shadow-res 2048 --pcf 5"; a switch that is set is its flag
+// alone, one that is not set is left out.
+std::string knobs_text(const KnobSequence& knobs);
+
 // Throws std::invalid_argument naming the flag when v is not of the knob's kind, outside its
 // range, or not one of its choices: the one check of the command line, the bench and configure.
 void check_knob_value(const KnobInfo& k, const KnobValue& v);

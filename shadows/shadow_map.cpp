@@ -351,16 +351,53 @@ std::vector<PassInfo> map_passes() {
           {"lit", "clear, then the lit pass comparing each fragment with the map"}};
 }
 
+// A sweep point that sets one knob.
+KnobSequence one(const char* flag, KnobValue v) { return {{flag, std::move(v)}}; }
+
+SweepGrid map_sweep() {
+  SweepGrid g;
+  g.quality = {"--shadow-res"};
+  for (int r : {512, 1024, 2048, 4096}) g.full.push_back(one("--shadow-res", r));
+  for (int r : {1024, 2048}) g.quick.push_back(one("--shadow-res", r));
+  return g;
+}
+
+// The kernel sizes, then (full sweep only) the map resolution at the default kernel.
+SweepGrid pcf_sweep() {
+  SweepGrid g;
+  g.quality = {"--shadow-res", "--pcf"};
+  for (int n : {3, 5, 7, 9}) g.full.push_back(one("--pcf", n));
+  for (int r : {1024, 4096}) g.full.push_back(one("--shadow-res", r));
+  for (int n : {3, 7}) g.quick.push_back(one("--pcf", n));
+  return g;
+}
+
+SweepGrid pcss_sweep() {
+  SweepGrid g;
+  g.quality = {"--shadow-res", "--blocker-grid", "--filter-grid"};
+  auto grids = [](std::initializer_list<std::pair<int, int>> bf) {
+    std::vector<KnobSequence> out;
+    for (const auto& [b, f] : bf) out.push_back({{"--blocker-grid", b}, {"--filter-grid", f}});
+    return out;
+  };
+  g.full = grids({{3, 4}, {3, 8}, {6, 4}, {6, 8}, {6, 16}, {9, 8}, {9, 16}});
+  g.quick = grids({{6, 8}, {3, 4}});
+  return g;
+}
+
 }  // namespace
 
 TechniqueInfo shadow_map_technique() {
-  return describe<MapTechnique<ShadowFilter::Hard>>("shadowmap", "depth map from the light, one compare (2.2)", {}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Hard>>("shadowmap", "depth map from the light, one compare (2.2)", {}, map_passes(),
+                                                    map_sweep());
 }
 TechniqueInfo pcf_technique() {
-  return describe<MapTechnique<ShadowFilter::Pcf>>("pcf", "N x N box of compares with receiver-plane depth bias (2.2.2)", {}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Pcf>>("pcf", "N x N box of compares with receiver-plane depth bias (2.2.2)", {}, map_passes(),
+                                                   pcf_sweep());
 }
 TechniqueInfo pcss_technique() {
-  return describe<MapTechnique<ShadowFilter::Pcss>>("pcss", "blocker search, eq. 3.1 penumbra, variable PCF (3.1)", {.soft = true}, map_passes());
+  return describe<MapTechnique<ShadowFilter::Pcss>>("pcss", "blocker search, eq. 3.1 penumbra, variable PCF (3.1)", {.soft = true}, map_passes(),
+                                                    pcss_sweep());
 }
 
 }  // namespace penumbra::shadows

@@ -305,9 +305,15 @@ TechniqueInfo shadow_volume_technique(VolumeCounting counting) {
   const std::vector<PassInfo> passes = {{"depth_prepass", "depth and the ambient term"},
                                         {"volumes", "the light's volumes counted in the stencil buffer"},
                                         {"lit", "the direct light where the count is 0, then the display resolve"}};
+  SweepGrid sweep;
+  sweep.quality = {"--extrude"};
+  sweep.full = {{{"--extrude", std::string("gs")}}, {{"--extrude", std::string("cpu")}}};
+  sweep.quick = sweep.full;
   if (counting == VolumeCounting::ZPass)
-    return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes);
-  return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)", traits, passes);
+    return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes,
+                                                            sweep);
+  return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)",
+                                                          traits, passes, sweep);
 }
 
 }  // namespace penumbra::shadows

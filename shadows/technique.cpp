@@ -30,6 +30,18 @@ std::string knob_text(const KnobValue& v) {
   return std::get<std::string>(v);
 }
 
+std::string knobs_text(const KnobSequence& knobs) {
+  std::string s;
+  for (const auto& [flag, v] : knobs) {
+    if (const bool* b = std::get_if<bool>(&v)) {
+      if (*b) s += (s.empty() ? "" : " ") + flag;
+      continue;
+    }
+    s += (s.empty() ? "" : " ") + flag + " " + knob_text(v);
+  }
+  return s;
+}
+
 void check_knob_value(const KnobInfo& k, const KnobValue& v) {
   auto bad = [&](const std::string& why) { throw std::invalid_argument(k.flag + ": " + why); };
   auto range = [&](double x, const std::string& text) {

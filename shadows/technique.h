@@ -82,6 +82,16 @@ class TechniqueWith : public Technique {
   const KnobList<S>* knobs_;
 };
 
+// What the bench sweep's knob block runs of a technique (app/bench_sweep.h). `quality` are its
+// quality knobs: every sweep row spells them out, at their defaults unless a point sets them, so
+// the knob block's default point and the other blocks' default rows are one configuration. Each
+// point of `full` (the full sweep) and `quick` (the reduced one) sets some of them, in `quality`
+// order where it sets several. No points: the knob block runs the default point alone.
+struct SweepGrid {
+  std::vector<std::string> quality;
+  std::vector<KnobSequence> full, quick;
+};
+
 // A registry entry.
 struct TechniqueInfo {
   std::string name;      // the `--algo` name
@@ -91,13 +101,16 @@ struct TechniqueInfo {
   std::vector<KnobInfo> knobs;        // in help order
   std::vector<KnobValue> defaults;    // each knob's default (a switch: false)
   std::function<std::unique_ptr<Technique>()> make;
+  SweepGrid sweep;                    // the bench sweep's knob block
 };
 
 // The entry of technique type T: T has a constructor taking nothing, static `knobs()` (a
 // KnobList of its Settings), and the caller gives the rest.
 template <class T>
-TechniqueInfo describe(std::string name, std::string summary, TechniqueTraits traits, std::vector<PassInfo> passes) {
-  TechniqueInfo info{std::move(name), std::move(summary), traits, std::move(passes), {}, {}, [] { return std::make_unique<T>(); }};
+TechniqueInfo describe(std::string name, std::string summary, TechniqueTraits traits, std::vector<PassInfo> passes,
+                       SweepGrid sweep = {}) {
+  TechniqueInfo info{std::move(name), std::move(summary), traits, std::move(passes), {}, {}, [] { return std::make_unique<T>(); },
+                     std::move(sweep)};
   const typename T::Settings defaults{};
   for (const auto& k : T::knobs()) {
     info.knobs.push_back(k.info);

@@ -2,6 +2,7 @@
 // writes a CSV with the expected columns and numeric rows, the Markdown files and both plots.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "app/bench_skips.h"
 #include "app/bench_sweep.h"
 #include "pipeline/image_io.h"
+#include "shadows/technique.h"
 #include "testing/golden.h"
 
 using namespace penumbra;
@@ -44,6 +46,36 @@ double number(const std::string& s, const std::string& what) {
   const double v = std::strtod(s.c_str(), &end);
   if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) throw std::runtime_error(what + " is not a number: '" + s + "'");
   return v;
+}
+
+// Techniques registered after the built-in ones, as a user's would be: one without a sweep grid
+// (the knob block runs its default point) and one with a grid of its own. Copies of built-in
+// entries under new names: the plan only reads their registry entries.
+const bool kProbesRegistered = [] {
+  shadows::TechniqueInfo plain = *shadows::find_technique("none");
+  plain.name = "sweep-probe";
+  shadows::register_technique(plain);
+  shadows::TechniqueInfo grid = *shadows::find_technique("pcf");
+  grid.name = "sweep-probe-grid";
+  grid.sweep.quality = {"--pcf"};
+  grid.sweep.full = {{{"--pcf", 2}}, {{"--pcf", 4}, {"--shadow-res", 1024}}};
+  grid.sweep.quick = {{{"--pcf", 5}}};
+  return shadows::register_technique(grid);
+}();
+
+const std::vector<std::string> kBuiltIn = {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges"};
+
+// "algo|knobs" of the plan's points, those of the knob block alone or every distinct one.
+std::vector<std::string> knob_texts(const std::vector<app::SweepPoint>& plan, bool knob_block_only) {
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  for (const auto& p : plan) {
+    const bool in_block = std::find(p.groups.begin(), p.groups.end(), "knobs") != p.groups.end();
+    const std::string t = p.algo + "|" + p.knob_text();
+    if (knob_block_only ? in_block : seen.insert(t).second) out.push_back(t);
+  }
+  if (!knob_block_only) std::sort(out.begin(), out.end());
+  return out;
 }
 
 // Share of pixels that are neither white nor grey (the series' colours).
@@ -249,4 +281,86 @@ TEST(BenchQuick, LodBlockRowsKeepTheCameraDepthAndMeasureTheError) {
   ASSERT_EQ(lines.size(), r.rows.size() + 1);
   EXPECT_TRUE(std::filesystem::exists(o.out_dir + "/lod.md"));
   EXPECT_NO_THROW(app::sweep_plan(o));   // --blocks lod is accepted
+}
+
+// The knob grid comes from the registry (shadows::SweepGrid), typed; the plan is the one the
+// hard-coded string grid made: the same knob texts in the same order, the same number of points.
+TEST(BenchQuick, PlanKnobTextsFromTheRegistryGrids) {
+  ASSERT_TRUE(kProbesRegistered);
+  app::SweepOptions o;
+  o.algorithms = kBuiltIn;
+  o.quick = true;
+  const auto quick = app::sweep_plan(o);
+  EXPECT_EQ(quick.size(), 92u);
+  EXPECT_EQ(knob_texts(quick, true),
+            (std::vector<std::string>{"none|", "shadowmap|--shadow-res 1024", "shadowmap|--shadow-res 2048", "pcf|--shadow-res 2048 --pcf 3",
+                                      "pcf|--shadow-res 2048 --pcf 7", "pcss|--shadow-res 2048 --blocker-grid 6 --filter-grid 8",
+                                      "pcss|--shadow-res 2048 --blocker-grid 3 --filter-grid 4", "sv-zpass|--extrude gs",
+                                      "sv-zpass|--extrude cpu", "sv-zfail|--extrude gs", "sv-zfail|--extrude cpu", "accum|--samples 4",
+                                      "accum|--samples 16", "wedges|--coverage exact --extrude gs --visibility-scale 1",
+                                      "wedges|--coverage lut --extrude gs --visibility-scale 1"}));
+  // Beyond the knob block: accumulation's 4 samples of the quick sweep and table 5.2's CPU wedges.
+  std::vector<std::string> all = knob_texts(quick, false);
+  EXPECT_EQ(all.size(), 16u);
+  EXPECT_TRUE(std::binary_search(all.begin(), all.end(), "wedges|--coverage exact --extrude cpu --visibility-scale 1"));
+
+  o.quick = false;
+  const auto full = app::sweep_plan(o);
+  EXPECT_EQ(full.size(), 198u);
+  EXPECT_EQ(knob_texts(full, true),
+            (std::vector<std::string>{
+                "none|", "shadowmap|--shadow-res 512", "shadowmap|--shadow-res 1024", "shadowmap|--shadow-res 2048",
+                "shadowmap|--shadow-res 4096", "pcf|--shadow-res 2048 --pcf 3", "pcf|--shadow-res 2048 --pcf 5",
+                "pcf|--shadow-res 2048 --pcf 7", "pcf|--shadow-res 2048 --pcf 9", "pcf|--shadow-res 1024 --pcf 3",
+                "pcf|--shadow-res 4096 --pcf 3", "pcss|--shadow-res 2048 --blocker-grid 3 --filter-grid 4",
+                "pcss|--shadow-res 2048 --blocker-grid 3 --filter-grid 8", "pcss|--shadow-res 2048 --blocker-grid 6 --filter-grid 4",
+                "pcss|--shadow-res 2048 --blocker-grid 6 --filter-grid 8", "pcss|--shadow-res 2048 --blocker-grid 6 --filter-grid 16",
+                "pcss|--shadow-res 2048 --blocker-grid 9 --filter-grid 8", "pcss|--shadow-res 2048 --blocker-grid 9 --filter-grid 16",
+                "sv-zpass|--extrude gs", "sv-zpass|--extrude cpu", "sv-zfail|--extrude gs", "sv-zfail|--extrude cpu",
+                "accum|--samples 4", "accum|--samples 16", "accum|--samples 64", "accum|--samples 256", "accum|--samples 1024",
+                "wedges|--coverage exact --extrude gs --visibility-scale 1", "wedges|--coverage exact --extrude gs --visibility-scale 0.5",
+                "wedges|--coverage exact --extrude gs --visibility-scale 0.25", "wedges|--coverage lut --extrude gs --visibility-scale 1",
+                "wedges|--coverage lut --extrude gs --visibility-scale 0.5", "wedges|--coverage lut --extrude gs --visibility-scale 0.25"}));
+  all = knob_texts(full, false);
+  EXPECT_EQ(all.size(), 34u);
+  EXPECT_TRUE(std::binary_search(all.begin(), all.end(), "wedges|--coverage exact --extrude cpu --visibility-scale 1"));
+  // The key and the command spell the knobs alike.
+  EXPECT_EQ(full[1].key(), "bunny|0|0.3|640x480|2|shadowmap|--shadow-res 512");
+}
+
+TEST(BenchQuick, RegisteredTechniquesJoinThePlan) {
+  ASSERT_TRUE(kProbesRegistered);
+  app::SweepOptions o;
+  o.quick = true;
+  o.algorithms = {"sweep-probe", "sweep-probe-grid"};
+  o.blocks = {"knobs"};
+  EXPECT_EQ(knob_texts(app::sweep_plan(o), true), (std::vector<std::string>{"sweep-probe|", "sweep-probe-grid|--pcf 5"}));
+  o.quick = false;
+  EXPECT_EQ(knob_texts(app::sweep_plan(o), true),
+            (std::vector<std::string>{"sweep-probe|", "sweep-probe-grid|--pcf 2", "sweep-probe-grid|--pcf 4 --shadow-res 1024"}));
+  // Every algorithm by default, the registered ones too, in the other blocks at their defaults.
+  o.algorithms.clear();
+  o.blocks = {"scene-light"};
+  const std::vector<std::string> all = knob_texts(app::sweep_plan(o), false);
+  EXPECT_TRUE(std::binary_search(all.begin(), all.end(), "sweep-probe|"));
+  EXPECT_TRUE(std::binary_search(all.begin(), all.end(), "sweep-probe-grid|--pcf 3"));
+}
+
+// A grid value outside its knob's range is refused when the plan is made, naming the knob.
+TEST(BenchQuick, BadGridValueRefusedAtPlanTime) {
+  shadows::TechniqueInfo bad = *shadows::find_technique("pcf");
+  bad.name = "sweep-probe-bad";
+  bad.sweep.quick = {{{"--pcf", 0}}};
+  ASSERT_TRUE(shadows::register_technique(bad));
+  app::SweepOptions o;
+  o.quick = true;
+  o.algorithms = {"sweep-probe-bad"};
+  try {
+    app::sweep_plan(o);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("--pcf"), std::string::npos) << e.what();
+  }
+  o.quick = false;   // its full grid is pcf's own
+  EXPECT_NO_THROW(app::sweep_plan(o));
 }
