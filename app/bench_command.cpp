@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/table.h"
 #include "pipeline/draw_profile.h"
 #include "shadows/area_light.h"
 #include "shadows/ground_truth.h"
@@ -111,21 +112,27 @@ std::string to_json(const BenchRow& r) {
   return j.dump();
 }
 
-std::string csv_header() {
-  return "algo,scene,res,threads,shadow_res,pcf,blocker_grid,filter_grid,samples,extrude,median_ms,min_ms,max_ms,mae,rmse,max_err,p99,frac_over_005,frac_over_001";
+std::vector<std::string> csv_columns() {
+  return {"algo", "scene", "res", "threads", "shadow_res", "pcf", "blocker_grid", "filter_grid", "samples", "extrude", "median_ms",
+          "min_ms", "max_ms", "mae", "rmse", "max_err", "p99", "frac_over_005", "frac_over_001"};
 }
 
-std::string to_csv(const BenchRow& r) {
+std::vector<std::string> csv_cells(const BenchRow& r) {
   const AlgoArgs& a = r.config.algo;
-  std::ostringstream o;
-  o << a.algo << ',' << r.config.scene_name << ',' << r.config.width << 'x' << r.config.height << ',' << r.config.threads << ','
-    << a.text("--shadow-res") << ',' << a.text("--pcf") << ',' << a.text("--blocker-grid") << ',' << a.text("--filter-grid") << ','
-    << a.text("--samples") << ',' << a.text("--extrude") << ','
-    << r.median_ms << ',' << r.min_ms << ',' << r.max_ms;
-  if (r.error) o << ',' << r.error->mae << ',' << r.error->rmse << ',' << r.error->max_err << ',' << r.error->p99 << ','
-                 << r.error->frac_over_005 << ',' << r.error->frac_over_001;
-  else o << ",,,,,,";
-  return o.str();
+  std::vector<std::string> c = {a.algo, r.config.scene_name, std::to_string(r.config.width) + "x" + std::to_string(r.config.height),
+                                std::to_string(r.config.threads), a.text("--shadow-res"), a.text("--pcf"), a.text("--blocker-grid"),
+                                a.text("--filter-grid"), a.text("--samples"), a.text("--extrude"), stream_number(r.median_ms),
+                                stream_number(r.min_ms), stream_number(r.max_ms)};
+  if (r.error)
+    for (double v : {r.error->mae, r.error->rmse, r.error->max_err, r.error->p99, r.error->frac_over_005, r.error->frac_over_001})
+      c.push_back(stream_number(v));
+  else
+    c.resize(c.size() + 6);
+  return c;
 }
+
+std::string csv_header() { return csv_line(csv_columns()); }
+
+std::string to_csv(const BenchRow& r) { return csv_line(csv_cells(r)); }
 
 }  // namespace penumbra::app

@@ -52,6 +52,10 @@ double median_of(std::vector<double> v);
 // One JSON object: algo, scene, res, threads, frames, median_ms, min_ms, max_ms, <pass>_median_ms,
 // the technique's stats, and with the truth mae, rmse, max_err, p99, frac_over_005, frac_over_001, pixels.
 std::string to_json(const BenchRow& r);
+// The CSV's columns and one row's cells (csv_header() and to_csv() joined: app/table.h), so a
+// table with more columns (the sweep's) can hold them.
+std::vector<std::string> csv_columns();
+std::vector<std::string> csv_cells(const BenchRow& r);
 std::string csv_header();
 std::string to_csv(const BenchRow& r);
 

@@ -12,6 +12,7 @@
 
 #include "app/cli_common.h"
 #include "app/render_algo.h"
+#include "app/table.h"
 #include "scene/load.h"
 #include "shadows/frame.h"
 
@@ -144,40 +145,42 @@ LodResult run_lod(const SweepOptions& o) {
 
 std::vector<std::string> write_lod_outputs(const SweepOptions& o, const LodResult& r) {
   std::filesystem::create_directories(o.out_dir);
-  std::ostringstream csv, md;
-  csv << "algo,knobs,target,caster_triangles,full_triangles,width,height,pixels,pixels_differ,mae,rmse,max_err,p99,frac_over_005,"
-         "frac_over_001,floor_pixels,floor_mae,floor_max_err,floor_frac_over_005,self_pixels,self_mae,self_max_err,self_frac_over_005,"
-         "depth_identical,failure\n";
+  std::ostringstream md;
+  Table csv({"algo", "knobs", "target", "caster_triangles", "full_triangles", "width", "height", "pixels", "pixels_differ", "mae", "rmse",
+             "max_err", "p99", "frac_over_005", "frac_over_001", "floor_pixels", "floor_mae", "floor_max_err", "floor_frac_over_005",
+             "self_pixels", "self_mae", "self_max_err", "self_frac_over_005", "depth_identical", "failure"});
+  Table table({"algo", "N", "caster triangles", "MAE", "RMSE", "max", "> 0.05", "pixels changed", "floor MAE", "floor > 0.05",
+               "bunny MAE", "bunny > 0.05", "depth"});
   md << "# Shadow-only silhouette LOD: the simplified caster against the full caster\n\n"
      << "The bunny (medium light, sphere radius 0.3) casts with a mesh simplified by meshoptimizer toward N triangles "
      << "(`--resolution N`) and receives on its full mesh. Error of the visibility against the same algorithm with the "
      << "full caster, over the surface pixels (camera depth < 1); `depth` says whether the camera's depth buffer is the "
      << "full mesh's byte for byte. The floor's pixels show the cast shadow; the bunny's its self-shadowing (the full surface "
-     << "under the LOD's shadow: where the LOD lies outside the full surface, it shadows it).\n\n"
-     << "| algo | N | caster triangles | MAE | RMSE | max | > 0.05 | pixels changed | floor MAE | floor > 0.05 | bunny MAE | bunny > 0.05 | depth |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "under the LOD's shadow: where the LOD lies outside the full surface, it shadows it).\n\n";
+  auto num = [](double v) { return stream_number(v); };
+  auto count = [](std::size_t n) { return std::to_string(n); };
   for (const LodRow& row : r.rows) {
     const auto& e = row.error;
-    csv << row.algo << ',' << row.knobs << ',' << row.target << ',' << row.caster_triangles << ',' << row.full_triangles << ','
-        << row.width << ',' << row.height << ',' << e.pixels << ',' << row.pixels_differ << ',' << e.mae << ',' << e.rmse << ','
-        << e.max_err << ',' << e.p99 << ',' << e.frac_over_005 << ',' << e.frac_over_001 << ',' << row.floor.pixels << ',' << row.floor.mae << ','
-        << row.floor.max_err << ',' << row.floor.frac_over_005 << ',' << row.self.pixels << ',' << row.self.mae << ',' << row.self.max_err << ','
-        << row.self.frac_over_005 << ',' << (row.depth_identical ? 1 : 0) << ','
-        << row.failure << '\n';
-    char line[512];
+    csv.add({row.algo, row.knobs, std::to_string(row.target), count(row.caster_triangles), count(row.full_triangles),
+             std::to_string(row.width), std::to_string(row.height), count(e.pixels), count(row.pixels_differ), num(e.mae), num(e.rmse),
+             num(e.max_err), num(e.p99), num(e.frac_over_005), num(e.frac_over_001), count(row.floor.pixels), num(row.floor.mae),
+             num(row.floor.max_err), num(row.floor.frac_over_005), count(row.self.pixels), num(row.self.mae), num(row.self.max_err),
+             num(row.self.frac_over_005), row.depth_identical ? "1" : "0", row.failure});
     if (!row.failure.empty()) {
-      std::snprintf(line, sizeof line, "| %s | %d | - | failed: %s |\n", row.algo.c_str(), row.target, row.failure.c_str());
-    } else {
-      std::snprintf(line, sizeof line, "| %s%s%s | %d | %zu | %.5f | %.4f | %.3f | %.2f%% | %.2f%% | %.5f | %.2f%% | %.5f | %.2f%% | %s |\n",
-                    row.algo.c_str(), row.knobs.empty() ? "" : " ", row.knobs.c_str(), row.target, row.caster_triangles, e.mae, e.rmse,
-                    e.max_err, 100.0 * e.frac_over_005,
-                    e.pixels ? 100.0 * static_cast<double>(row.pixels_differ) / static_cast<double>(e.pixels) : 0.0, row.floor.mae,
-                    100.0 * row.floor.frac_over_005, row.self.mae, 100.0 * row.self.frac_over_005, row.depth_identical ? "same" : "DIFFERS");
+      std::vector<std::string> c = {row.algo, std::to_string(row.target), "-", "failed: " + row.failure};
+      c.resize(table.columns());
+      table.add(std::move(c));
+      continue;
     }
-    md << line;
+    table.add({row.algo + (row.knobs.empty() ? "" : " " + row.knobs), std::to_string(row.target), count(row.caster_triangles),
+               fmt("%.5f", e.mae), fmt("%.4f", e.rmse), fmt("%.3f", e.max_err), fmt("%.2f%%", 100.0 * e.frac_over_005),
+               fmt("%.2f%%", e.pixels ? 100.0 * static_cast<double>(row.pixels_differ) / static_cast<double>(e.pixels) : 0.0),
+               fmt("%.5f", row.floor.mae), fmt("%.2f%%", 100.0 * row.floor.frac_over_005), fmt("%.5f", row.self.mae),
+               fmt("%.2f%%", 100.0 * row.self.frac_over_005), row.depth_identical ? "same" : "DIFFERS"});
   }
+  md << table.markdown();
   const std::string c = o.out_dir + "/lod.csv", m = o.out_dir + "/lod.md";
-  write_text(c, csv.str());   // written whole to a temporary name, then moved (contract 5)
+  write_text(c, csv.csv());   // written whole to a temporary name, then moved (contract 5)
   write_text(m, md.str());
   return {c, m};
 }

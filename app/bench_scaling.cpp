@@ -14,6 +14,7 @@
 
 #include "app/bench_command.h"
 #include "app/cli_common.h"
+#include "app/table.h"
 #include "pipeline/draw.h"
 #include "shadows/frame.h"
 
@@ -158,16 +159,13 @@ std::string scaling_markdown(const ScalingOptions& o, const ScalingResult& r) {
     << " pairs interleaved A B B A ... (medians; `pairs`: median of each pair's 1T / " << n
     << "T; `min`: min 1T / min " << n << "T; `cores`: process CPU / wall clock). " << fmt("%.0f", r.seconds)
     << " s; load average before " << r.load_before << ", after " << r.load_after << ".\n\n";
-  m << "| algo | ms 1T | ms " << n << "T | 1T / " << n << "T | pairs | min | CPU ms 1T | CPU ms " << n << "T | cores 1T | cores "
-    << n << "T | load | image identical |\n";
-  m << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const ScalingRow& row : r.rows) {
-    m << "| " << row.algo << " | " << fmt("%.2f", row.ms_1t) << " | " << fmt("%.2f", row.ms_nt) << " | "
-      << fmt("%.3f", row.ratio_median) << " | " << fmt("%.3f", row.ratio_pairs) << " | " << fmt("%.3f", row.ratio_min) << " | "
-      << fmt("%.2f", row.cpu_ms_1t) << " | " << fmt("%.2f", row.cpu_ms_nt) << " | " << fmt("%.2f", row.cores_1t) << " | "
-      << fmt("%.2f", row.cores_nt) << " | " << first_word(row.load) << " | "
-      << (row.image_identical ? "yes" : "**NO**: " + row.mismatch) << " |\n";
-  }
+  Table t({"algo", "ms 1T", "ms " + n + "T", "1T / " + n + "T", "pairs", "min", "CPU ms 1T", "CPU ms " + n + "T", "cores 1T",
+           "cores " + n + "T", "load", "image identical"});
+  for (const ScalingRow& row : r.rows)
+    t.add({row.algo, fmt("%.2f", row.ms_1t), fmt("%.2f", row.ms_nt), fmt("%.3f", row.ratio_median), fmt("%.3f", row.ratio_pairs),
+           fmt("%.3f", row.ratio_min), fmt("%.2f", row.cpu_ms_1t), fmt("%.2f", row.cpu_ms_nt), fmt("%.2f", row.cores_1t),
+           fmt("%.2f", row.cores_nt), first_word(row.load), row.image_identical ? "yes" : "**NO**: " + row.mismatch});
+  m << t.markdown();
   // A ratio only measures the renderer when its N threads got N cores: on a shared machine the
   // neighbours decide how many it got, and cores_nt says so.
   int starved = 0;
@@ -208,17 +206,16 @@ std::string scaling_json(const ScalingRow& r) {
 }
 
 std::string scaling_csv_header() {
-  return "algo,scene,res,threads,frames,ms_1t,ms_nt,min_ms_1t,min_ms_nt,ratio_median,ratio_pairs,ratio_min,cpu_ms_1t,cpu_ms_nt,"
-         "cores_1t,cores_nt,image_identical,mismatch,load_1min";
+  return csv_line({"algo", "scene", "res", "threads", "frames", "ms_1t", "ms_nt", "min_ms_1t", "min_ms_nt", "ratio_median", "ratio_pairs",
+                   "ratio_min", "cpu_ms_1t", "cpu_ms_nt", "cores_1t", "cores_nt", "image_identical", "mismatch", "load_1min"});
 }
 
 std::string scaling_csv(const ScalingRow& r) {
-  std::ostringstream o;
-  o << r.algo << ',' << r.scene << ',' << r.width << 'x' << r.height << ',' << r.threads << ',' << r.frames << ',' << r.ms_1t
-    << ',' << r.ms_nt << ',' << r.min_ms_1t << ',' << r.min_ms_nt << ',' << r.ratio_median << ',' << r.ratio_pairs << ','
-    << r.ratio_min << ',' << r.cpu_ms_1t << ',' << r.cpu_ms_nt << ',' << r.cores_1t << ',' << r.cores_nt << ','
-    << (r.image_identical ? "true" : "false") << ',' << r.mismatch << ',' << first_word(r.load);
-  return o.str();
+  auto num = [](double v) { return stream_number(v); };
+  return csv_line({r.algo, r.scene, std::to_string(r.width) + "x" + std::to_string(r.height), std::to_string(r.threads),
+                   std::to_string(r.frames), num(r.ms_1t), num(r.ms_nt), num(r.min_ms_1t), num(r.min_ms_nt), num(r.ratio_median),
+                   num(r.ratio_pairs), num(r.ratio_min), num(r.cpu_ms_1t), num(r.cpu_ms_nt), num(r.cores_1t), num(r.cores_nt),
+                   r.image_identical ? "true" : "false", r.mismatch, first_word(r.load)});
 }
 
 }  // namespace penumbra::app

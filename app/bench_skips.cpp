@@ -1,6 +1,7 @@
 // The skips block of the bench: each skip on and off, alternating, same frame bytes.
 #include "app/cli_common.h"
 #include "app/bench_skips.h"
+#include "app/table.h"
 
 #include <algorithm>
 #include <chrono>
@@ -203,9 +204,16 @@ SkipsResult run_skips(const SweepOptions& o) {
   return res;
 }
 
-std::string skips_csv_header() {
-  return "skip,algo,scene,knobs,off,res,threads,frames,ms_on,ms_off,ratio_off_on,image_identical,stats_on,stats_off,failure";
+namespace {
+
+std::vector<std::string> skips_csv_columns() {
+  return {"skip", "algo", "scene", "knobs", "off", "res", "threads", "frames", "ms_on", "ms_off", "ratio_off_on", "image_identical",
+          "stats_on", "stats_off", "failure"};
 }
+
+}  // namespace
+
+std::string skips_csv_header() { return csv_line(skips_csv_columns()); }
 
 std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
   std::ostringstream m;
@@ -216,21 +224,26 @@ std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
     << " timed frames, on and off alternating (medians). `off / on` > 1: the skip saves time. "
     << "`image identical`: colour (target 0) and visibility (target 1) bytes equal with the skip on and off. "
     << fmt("%.0f", r.seconds) << " s; load average before " << r.load_before << ", after " << r.load_after << ".\n\n";
-  m << "| skip | what it skips | algo | off by | ms on | ms off | off / on | image identical | counters on (off where different) |\n";
-  m << "|---|---|---|---|---|---|---|---|---|\n";
+  Table t({"skip", "what it skips", "algo", "off by", "ms on", "ms off", "off / on", "image identical",
+           "counters on (off where different)"});
   for (const SkipRow& row : r.rows) {
-    m << "| " << row.name << " | " << row.what << " | " << row.algo << (row.knobs.empty() ? "" : " " + row.knobs)
-      << (row.scene == "bunny" ? "" : " (" + row.scene + ")") << " | `"
-      << row.off_text << "` | ";
+    std::vector<std::string> c = {row.name, row.what,
+                                  row.algo + (row.knobs.empty() ? "" : " " + row.knobs) + (row.scene == "bunny" ? "" : " (" + row.scene + ")"),
+                                  "`" + row.off_text + "`"};
     if (!row.failure.empty()) {
-      m << "failed: " << row.failure << " | | | | |\n";
+      c.push_back("failed: " + row.failure);
+      c.resize(t.columns());
+      t.add(std::move(c));
       continue;
     }
     std::string counters = stats_text(row.stats_on, ", ");
     if (row.stats_on != row.stats_off) counters += " (off: " + stats_text(row.stats_off, ", ") + ")";
-    m << fmt("%.2f", row.ms_on) << " | " << fmt("%.2f", row.ms_off) << " | " << fmt("%.3f", row.ratio) << " | "
-      << (row.image_identical ? "yes" : "**NO**") << " | " << counters << " |\n";
+    for (std::string x : {fmt("%.2f", row.ms_on), fmt("%.2f", row.ms_off), fmt("%.3f", row.ratio),
+                          std::string(row.image_identical ? "yes" : "**NO**"), counters})
+      c.push_back(std::move(x));
+    t.add(std::move(c));
   }
+  m << t.markdown();
   return m.str();
 }
 
@@ -239,23 +252,22 @@ std::vector<std::string> write_skips_outputs(const SweepOptions& o, const SkipsR
   fs::create_directories(o.out_dir);
   const std::string csv_path = (fs::path(o.out_dir) / "skips.csv").string();
   const std::string md_path = (fs::path(o.out_dir) / "skips.md").string();
-  std::string csv = skips_csv_header() + "\n";
+  Table csv(skips_csv_columns());
   for (const SkipRow& row : r.rows) {
-    std::ostringstream l;
-    l << row.name << ',' << row.algo << ',' << row.scene << ',' << row.knobs << ',' << row.off_text << ',' << row.width << 'x' << row.height << ','
-      << row.threads << ',' << row.frames << ',';
-    if (row.failure.empty())
-      l << row.ms_on << ',' << row.ms_off << ',' << row.ratio << ',' << (row.image_identical ? "true" : "false") << ','
-        << stats_text(row.stats_on, ";") << ',' << stats_text(row.stats_off, ";") << ',';
-    else {
-      std::string f = row.failure;
-      std::replace(f.begin(), f.end(), ',', ';');
-      std::replace(f.begin(), f.end(), '\n', ' ');
-      l << ",,,,,," << f;
+    std::vector<std::string> c = {row.name,   row.algo, row.scene, row.knobs, row.off_text, std::to_string(row.width) + "x" + std::to_string(row.height),
+                                  std::to_string(row.threads), std::to_string(row.frames)};
+    if (row.failure.empty()) {
+      for (std::string x : {stream_number(row.ms_on), stream_number(row.ms_off), stream_number(row.ratio),
+                            std::string(row.image_identical ? "true" : "false"), stats_text(row.stats_on, ";"),
+                            stats_text(row.stats_off, ";"), std::string()})
+        c.push_back(std::move(x));
+    } else {
+      c.resize(csv.columns() - 1);
+      c.push_back(row.failure);   // quoted by the writer when it holds a comma
     }
-    csv += l.str() + "\n";
+    csv.add(std::move(c));
   }
-  write_text(csv_path, csv);
+  write_text(csv_path, csv.csv());
   write_text(md_path, skips_markdown(o, r));
   return {csv_path, md_path};
 }

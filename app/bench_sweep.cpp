@@ -4,6 +4,7 @@
 #include "app/bench_sweep.h"
 #include "app/bench_skips.h"
 #include "app/bench_lod.h"
+#include "app/table.h"
 
 #include <algorithm>
 #include <chrono>
@@ -326,18 +327,34 @@ SweepResult run_sweep(const SweepOptions& o) {
 // ---------------------------------------------------------------------------------------------
 // Outputs
 
-std::string sweep_csv_header() {
-  return "groups," + csv_header() + ",light,light_radius,scene_resolution,triangles,caster_triangles,frames,knobs,pixels,truth_samples";
+namespace {
+
+std::vector<std::string> sweep_csv_columns() {
+  std::vector<std::string> c = {"groups"};
+  for (std::string& x : csv_columns()) c.push_back(std::move(x));
+  for (const char* x : {"light", "light_radius", "scene_resolution", "triangles", "caster_triangles", "frames", "knobs", "pixels",
+                        "truth_samples"})
+    c.push_back(x);
+  return c;
 }
 
-std::string sweep_csv_row(const SweepRow& r) {
-  std::ostringstream o;
-  o << join(r.point.groups, ";") << ',' << to_csv(r.bench) << ',' << r.point.light << ',' << r.point.light_radius << ','
-    << r.point.scene_resolution << ',' << r.triangles << ',' << r.caster_triangles << ',' << r.bench.config.frames << ',' << r.point.knob_text() << ',';
-  if (r.bench.error) o << r.bench.error->pixels << ',' << r.bench.config.truth_samples;
-  else o << ',';
-  return o.str();
+std::vector<std::string> sweep_csv_cells(const SweepRow& r) {
+  std::vector<std::string> c = {join(r.point.groups, ";")};
+  for (std::string& x : csv_cells(r.bench)) c.push_back(std::move(x));
+  const bool e = r.bench.error.has_value();
+  for (std::string x : {r.point.light, stream_number(r.point.light_radius), std::to_string(r.point.scene_resolution),
+                        std::to_string(r.triangles), std::to_string(r.caster_triangles), std::to_string(r.bench.config.frames),
+                        r.point.knob_text(), e ? std::to_string(r.bench.error->pixels) : std::string(),
+                        e ? std::to_string(r.bench.config.truth_samples) : std::string()})
+    c.push_back(std::move(x));
+  return c;
 }
+
+}  // namespace
+
+std::string sweep_csv_header() { return csv_line(sweep_csv_columns()); }
+
+std::string sweep_csv_row(const SweepRow& r) { return csv_line(sweep_csv_cells(r)); }
 
 namespace {
 
@@ -368,23 +385,23 @@ const char* kBlockTitles[][2] = {
 };
 
 std::string md_table(const std::vector<const SweepRow*>& rows) {
-  std::ostringstream o;
-  o << "| algo | knobs | scene | triangles | light | res | threads | median ms | min | max | MAE | RMSE | p99 | max err | >0.05 | >0.01 |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  Table t({"algo", "knobs", "scene", "triangles", "light", "res", "threads", "median ms", "min", "max", "MAE", "RMSE", "p99", "max err",
+           ">0.05", ">0.01"});
   for (const SweepRow* r : rows) {
     const auto& p = r->point;
     const auto& b = r->bench;
-    o << "| " << p.algo << " | " << p.knob_text() << " | " << scene_text(p) << " | " << r->triangles << " | " << p.light << " ("
-      << fmt("%g", p.light_radius) << ") | " << res_text(p.width, p.height) << " | " << p.threads << " | "
-      << ms_text(b.median_ms) << " | " << ms_text(b.min_ms) << " | " << ms_text(b.max_ms) << " | ";
+    std::vector<std::string> c = {p.algo, p.knob_text(), scene_text(p), std::to_string(r->triangles),
+                                  p.light + " (" + fmt("%g", p.light_radius) + ")", res_text(p.width, p.height),
+                                  std::to_string(p.threads), ms_text(b.median_ms), ms_text(b.min_ms), ms_text(b.max_ms)};
     if (b.error)
-      o << fmt("%.4f", b.error->mae) << " | " << fmt("%.4f", b.error->rmse) << " | " << fmt("%.3f", b.error->p99) << " | "
-        << fmt("%.3f", b.error->max_err) << " | " << fmt("%.2f%%", 100 * b.error->frac_over_005) << " | "
-        << fmt("%.2f%%", 100 * b.error->frac_over_001) << " |\n";
+      for (std::string x : {fmt("%.4f", b.error->mae), fmt("%.4f", b.error->rmse), fmt("%.3f", b.error->p99), fmt("%.3f", b.error->max_err),
+                            fmt("%.2f%%", 100 * b.error->frac_over_005), fmt("%.2f%%", 100 * b.error->frac_over_001)})
+        c.push_back(std::move(x));
     else
-      o << "| | | | | |\n";
+      c.resize(c.size() + 6);
+    t.add(std::move(c));
   }
-  return o.str();
+  return t.markdown();
 }
 
 std::vector<const SweepRow*> rows_of(const SweepResult& r, const std::string& group) {
@@ -480,10 +497,10 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
 
   // sweep.csv
   {
-    std::string csv = sweep_csv_header() + "\n";
+    Table csv(sweep_csv_columns());
     for (const SweepRow& row : r.rows)
-      if (row.failure.empty()) csv += sweep_csv_row(row) + "\n";
-    write_text(out("sweep.csv"), csv);
+      if (row.failure.empty()) csv.add(sweep_csv_cells(row));
+    write_text(out("sweep.csv"), csv.csv());
     written.push_back(out("sweep.csv"));
   }
 
@@ -526,17 +543,17 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
   const std::vector<const SweepRow*> gt = rows_of(r, "growth-tris"), gp = rows_of(r, "growth-px");
   std::map<std::string, Slopes> slope_tris, slope_px;
   {
-    std::string csv = "axis,algo,knobs,scene,scene_resolution,triangles,width,height,pixels,threads,median_ms,min_ms,max_ms\n";
+    Table csv({"axis", "algo", "knobs", "scene", "scene_resolution", "triangles", "width", "height", "pixels", "threads", "median_ms",
+               "min_ms", "max_ms"});
     for (const auto& [axis, rows] : {std::pair{"triangles", &gt}, std::pair{"pixels", &gp}})
       for (const SweepRow* row : *rows) {
         const auto& p = row->point;
-        std::ostringstream l;
-        l << axis << ',' << p.algo << ',' << p.knob_text() << ',' << p.scene << ',' << p.scene_resolution << ',' << row->triangles << ','
-          << p.width << ',' << p.height << ',' << static_cast<long long>(p.width) * p.height << ',' << p.threads << ','
-          << row->bench.median_ms << ',' << row->bench.min_ms << ',' << row->bench.max_ms << '\n';
-        csv += l.str();
+        csv.add({axis, p.algo, p.knob_text(), p.scene, std::to_string(p.scene_resolution), std::to_string(row->triangles),
+                 std::to_string(p.width), std::to_string(p.height), std::to_string(static_cast<long long>(p.width) * p.height),
+                 std::to_string(p.threads), stream_number(row->bench.median_ms), stream_number(row->bench.min_ms),
+                 stream_number(row->bench.max_ms)});
       }
-    write_text(out("growth.csv"), csv);
+    write_text(out("growth.csv"), csv.csv());
     written.push_back(out("growth.csv"));
 
     plot::Figure f;
@@ -601,8 +618,8 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
       << truth_samples_of(o) << " rays per pixel).\n\n";
     const auto t51 = rows_of(r, "table-5.1");
     t << "## Table 5.1: PCSS against penumbra wedges\n\n";
-    t << "| res | PCSS ms | PCSS Hz | PCSS 30 Hz | PCSS MAE | wedges ms | wedges Hz | wedges 30 Hz | wedges MAE | wedges / PCSS time |\n";
-    t << "|---|---|---|---|---|---|---|---|---|---|\n";
+    Table t1({"res", "PCSS ms", "PCSS Hz", "PCSS 30 Hz", "PCSS MAE", "wedges ms", "wedges Hz", "wedges 30 Hz", "wedges MAE",
+              "wedges / PCSS time"});
     std::set<std::pair<int, int>> seen;
     std::vector<std::pair<int, int>> res51;
     for (const SweepRow* row : t51)
@@ -611,18 +628,25 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
     for (const auto& [w, h] : res51) {
       const SweepRow* a = find_row(t51, "pcss", w, h);
       const SweepRow* b = find_row(t51, "wedges", w, h);
-      auto cells = [&](const SweepRow* x) {
-        if (!x) return std::string("- | - | - | -");
-        return ms_text(x->bench.median_ms) + " | " + fmt("%.1f", 1000.0 / x->bench.median_ms) + " | " + bar_text(x) + " | " +
-               (x->bench.error ? fmt("%.4f", x->bench.error->mae) : std::string("-"));
-      };
-      t << "| " << res_text(w, h) << " | " << cells(a) << " | " << cells(b) << " | "
-        << (a && b ? fmt("%.2f", b->bench.median_ms / a->bench.median_ms) : std::string("-")) << " |\n";
+      std::vector<std::string> c = {res_text(w, h)};
+      for (const SweepRow* x : {a, b}) {
+        if (!x) {
+          c.insert(c.end(), 4, "-");
+          continue;
+        }
+        c.push_back(ms_text(x->bench.median_ms));
+        c.push_back(fmt("%.1f", 1000.0 / x->bench.median_ms));
+        c.push_back(bar_text(x));
+        c.push_back(x->bench.error ? fmt("%.4f", x->bench.error->mae) : std::string("-"));
+      }
+      c.push_back(a && b ? fmt("%.2f", b->bench.median_ms / a->bench.median_ms) : std::string("-"));
+      t1.add(std::move(c));
     }
+    t << t1.markdown();
     t << "\n## Table 5.2: geometry-shader against CPU extrusion\n\n";
     const auto t52 = rows_of(r, "table-5.2");
-    t << "| bunny mesh | bunny triangles | algo | CPU ms | GS ms | GS faster by | CPU 30 Hz | GS 30 Hz | MAE | passes CPU | passes GS |\n";
-    t << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    Table t2({"bunny mesh", "bunny triangles", "algo", "CPU ms", "GS ms", "GS faster by", "CPU 30 Hz", "GS 30 Hz", "MAE", "passes CPU",
+              "passes GS"});
     for (int mesh : {0, 1000}) {
       for (const auto* a : {"sv-zfail", "wedges"}) {
         const SweepRow* c = nullptr;
@@ -631,15 +655,14 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
           if (row->point.algo == a && row->point.scene_resolution == mesh) (row->bench.config.algo.extrude == "cpu" ? c : g) = row;
         if (!c && !g) continue;
         const SweepRow* any = c ? c : g;
-        t << "| " << (mesh ? "simplified (--resolution " + std::to_string(mesh) + ")" : std::string("builtin")) << " | "
-          << any->caster_triangles << " | " << a << " | " << (c ? ms_text(c->bench.median_ms) : "-") << " | "
-          << (g ? ms_text(g->bench.median_ms) : "-") << " | "
-          << (c && g ? fmt("%+.0f%%", 100.0 * (c->bench.median_ms / g->bench.median_ms - 1.0)) : std::string("-")) << " | "
-          << bar_text(c) << " | " << bar_text(g) << " | "
-          << (any->bench.error ? fmt("%.4f", any->bench.error->mae) : std::string("-")) << " | " << passes_text(c) << " | "
-          << passes_text(g) << " |\n";
+        t2.add({mesh ? "simplified (--resolution " + std::to_string(mesh) + ")" : std::string("builtin"),
+                std::to_string(any->caster_triangles), a, c ? ms_text(c->bench.median_ms) : "-", g ? ms_text(g->bench.median_ms) : "-",
+                c && g ? fmt("%+.0f%%", 100.0 * (c->bench.median_ms / g->bench.median_ms - 1.0)) : std::string("-"), bar_text(c),
+                bar_text(g), any->bench.error ? fmt("%.4f", any->bench.error->mae) : std::string("-"), passes_text(c),
+                passes_text(g)});
       }
     }
+    t << t2.markdown();
     t << "\n\"GS faster by\" = CPU time / GS time - 1 (the report's headline: GS wedge extrusion 21% faster for certain meshes).\n";
     std::vector<std::string> missing;
     for (const SweepRow& row : r.rows)
@@ -668,24 +691,21 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
     m << "Any row alone: `penumbra bench --scene S [--resolution N] --light-radius R --res WxH --threads T --frames F --algo A <knobs> --truth`.\n\n";
     if (!front.empty()) {
       m << "## Pareto front (knob block): the most accurate algorithm at each budget\n\n";
-      m << "| up to ms | algo | knobs | MAE |\n|---|---|---|---|\n";
+      Table front_table({"up to ms", "algo", "knobs", "MAE"});
       for (const SweepRow* row : front)
-        m << "| " << ms_text(row->bench.median_ms) << " | " << row->point.algo << " | " << row->point.knob_text() << " | "
-          << fmt("%.4f", row->bench.error->mae) << " |\n";
-      m << "\n";
+        front_table.add({ms_text(row->bench.median_ms), row->point.algo, row->point.knob_text(), fmt("%.4f", row->bench.error->mae)});
+      m << front_table.markdown() << "\n";
     }
     if (!slope_tris.empty() || !slope_px.empty()) {
       m << "## Cost growth: log-log slopes of time against work (1 = linear)\n\n";
-      m << "| algo | slope vs triangles (fit) | vs triangles (last step) | slope vs pixels (fit) | vs pixels (last step) |\n|---|---|---|---|---|\n";
+      Table slopes({"algo", "slope vs triangles (fit)", "vs triangles (last step)", "slope vs pixels (fit)", "vs pixels (last step)"});
       for (const std::string& a : algorithm_names()) {
         const auto it = slope_tris.find(a), ip = slope_px.find(a);
         if (it == slope_tris.end() && ip == slope_px.end()) continue;
-        m << "| " << a << " | " << (it != slope_tris.end() ? fmt("%.2f", it->second.fit) : "-") << " | "
-          << (it != slope_tris.end() ? fmt("%.2f", it->second.last) : "-") << " | "
-          << (ip != slope_px.end() ? fmt("%.2f", ip->second.fit) : "-") << " | "
-          << (ip != slope_px.end() ? fmt("%.2f", ip->second.last) : "-") << " |\n";
+        slopes.add({a, it != slope_tris.end() ? fmt("%.2f", it->second.fit) : "-", it != slope_tris.end() ? fmt("%.2f", it->second.last) : "-",
+                    ip != slope_px.end() ? fmt("%.2f", ip->second.fit) : "-", ip != slope_px.end() ? fmt("%.2f", ip->second.last) : "-"});
       }
-      m << "\n";
+      m << slopes.markdown() << "\n";
     }
     for (const auto& [g, title] : kBlockTitles) {
       const auto rows = rows_of(r, g);

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/bench_command.h"
+#include "app/table.h"
 #include "shaders/basic.h"
 #include "shadows/frame.h"
 
@@ -174,12 +175,12 @@ std::string peer_table_markdown(const std::vector<PeerRow>& rows, const PeerBenc
     << " threads, median of " << o.frames << " frames per measurement, " << o.rounds
     << " rounds in alternation (penumbra, llvmpipe, ...); load average " << load_average() << " at the end\n";
   if (!rows.empty() && !rows[0].renderer.empty()) s << "peer renderer: " << rows[0].renderer << "\n";
-  s << "\n| algo | res | threads | penumbra ms | llvmpipe ms | llvmpipe / penumbra | per-round range | target >= 2 |\n"
-    << "|---|---|---|---|---|---|---|---|\n";
+  Table t({"algo", "res", "threads", "penumbra ms", "llvmpipe ms", "llvmpipe / penumbra", "per-round range", "target >= 2"});
   for (const auto& r : rows)
-    s << "| " << r.algo << " | " << o.width << "x" << o.height << " | " << o.threads << " | " << fixed(r.penumbra_median_ms, 2)
-      << " | " << fixed(r.peer_median_ms, 2) << " | " << fixed(r.ratio, 2) << " | " << fixed(r.ratio_min, 2) << " .. "
-      << fixed(r.ratio_max, 2) << " | " << (r.ratio >= 2.0 ? "met" : "not met") << " |\n";
+    t.add({r.algo, std::to_string(o.width) + "x" + std::to_string(o.height), std::to_string(o.threads), fixed(r.penumbra_median_ms, 2),
+           fixed(r.peer_median_ms, 2), fixed(r.ratio, 2), fixed(r.ratio_min, 2) + " .. " + fixed(r.ratio_max, 2),
+           r.ratio >= 2.0 ? "met" : "not met"});
+  s << "\n" << t.markdown();
   return s.str();
 }
 

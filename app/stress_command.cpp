@@ -1,6 +1,7 @@
 // `penumbra stress`: the invariants at every matrix point, the studies and the report.
 #include "app/cli_common.h"
 #include "app/stress_command.h"
+#include "app/table.h"
 
 #include <algorithm>
 #include <atomic>
@@ -802,26 +803,10 @@ std::string cell(const StressResult& r) {
   return s;
 }
 
-std::string md_escape(std::string s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '|') out += "\\|";
-    else out += c;
-  }
-  return out;
-}
-
 void md_table(std::ostringstream& o, const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-  o << "|";
-  for (const auto& h : header) o << " " << md_escape(h) << " |";
-  o << "\n|";
-  for (std::size_t i = 0; i < header.size(); ++i) o << "---|";
-  o << "\n";
-  for (const auto& r : rows) {
-    o << "|";
-    for (const auto& c : r) o << " " << md_escape(c) << " |";
-    o << "\n";
-  }
+  Table t(header);
+  for (const auto& r : rows) t.add(r);
+  o << t.markdown();
 }
 }  // namespace
 
