@@ -92,8 +92,11 @@ struct BenchArgs {
   // --scaling (app/bench_scaling.h): 1 thread against --threads in one process, interleaved.
   bool scaling = false;
   std::vector<std::string> scaling_algos;
-  bool algo_given = false, res_given = false, truth_samples_given = false, scene_given = false, threads_given = false,
-       frames_given = false, format_given = false;
+  // The bench subcommand as parsed, for the modes that act on whether an option was given rather
+  // than on its value (CLI11's count): --algo choosing one configuration, the sweep's --res and
+  // --truth-samples, the scaling bench's own default of --frames and its table without --format.
+  const CLI::App* cmd = nullptr;
+  bool given(const char* option) const { return cmd && cmd->count(option) > 0; }
 };
 
 struct StressArgs {
@@ -172,111 +175,161 @@ int run_render(const RenderArgs& a) {
   return 0;
 }
 
-// `penumbra bench` without --algo: the sweep over algorithms, knobs, scenes, lights,
-// resolutions and threads; --algo restricts it to one algorithm, --res puts every row at one size.
-int run_sweep(const BenchArgs& a) {
-  app::SweepOptions o;
-  o.quick = a.quick;
-  o.out_dir = a.out_dir;
-  o.frames = a.frames;
-  o.font = a.font;
-  o.blocks = a.blocks;
-  o.truth_samples = a.truth_samples_given ? a.truth_samples : 0;
-  if (a.res_given) {
-    const app::Resolution r = app::parse_resolution(a.res);
-    o.width = r.width;
-    o.height = r.height;
-  }
-  if (a.algo_given) o.algorithms = {a.algo.algo};
-  if (a.scene_given || a.threads_given)
-    std::fprintf(stderr, "penumbra: warning: the sweep chooses its own scenes and threads; --scene and --threads are ignored\n");
-  return app::sweep_command(o);
-}
+// One way `penumbra bench` runs: the mode its options choose (the first in bench_modes() whose
+// chosen() holds), its refusals of options it cannot honour (check: std::invalid_argument, exit
+// 1, before any work), and the run (its exit code).
+class BenchMode {
+ public:
+  virtual ~BenchMode() = default;
+  virtual bool chosen(const BenchArgs& a) const = 0;
+  virtual void check(const BenchArgs&) const {}
+  virtual int run(const BenchArgs& a) const = 0;
+};
 
-// `penumbra bench --peer` (issue 8): penumbra's frame times against llvmpipe's, same settings.
-int run_peer(const BenchArgs& a) {
-  if (a.scene.resolution != 0 || !a.scene.light_shape.empty() || a.scene.light_radius || !a.scene.light_size.empty() ||
-      a.scene.floor != "auto")
-    throw std::invalid_argument("--peer: the peer renders the scene as loaded by name; drop --resolution, --light-*, --floor");
-  if (a.truth || a.sweep || a.quick) throw std::invalid_argument("--peer times frames only: drop --truth, --sweep, --quick");
-  const app::Resolution r = app::parse_resolution(a.res);
-  app::PeerBenchOptions o;
-  if (!a.peer_algos.empty()) o.algorithms = a.peer_algos;
-  else if (a.algo_given) o.algorithms = {a.algo.algo};
-  o.scene_name = a.scene.scene;
-  o.width = r.width;
-  o.height = r.height;
-  o.threads = a.threads;
-  o.frames = a.frames;
-  o.rounds = a.peer_rounds;
-  o.peer_exe = app::find_peer_exe(a.peer_exe);   // a clear error before any work
-  o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --peer: %s\n", line.c_str()); };
-  const scene::Scene sc = load(a.scene);
-  std::printf("%s", app::peer_table_markdown(app::run_peer_bench(sc, o), o).c_str());
-  return 0;
-}
-
-// `penumbra bench --scaling` (issue 8 target 3): every algorithm (or --scaling-algo ..., or
+// `penumbra bench --scaling`: every algorithm (or --scaling-algo ..., or
 // --algo) at 1 and --threads threads, frames interleaved in one process; the table, or one JSON
 // object / CSV row per algorithm with --format. Exit 1 when the two sides' frames differ.
-int run_scaling(const BenchArgs& a) {
-  if (a.truth || a.sweep || a.quick || !a.blocks.empty() || a.peer)
-    throw std::invalid_argument("--scaling times frames only: drop --truth, --sweep, --quick, --blocks, --peer");
-  if (a.threads < 2)
-    throw std::invalid_argument("--scaling compares 1 thread with --threads N, which must be at least 2 (got " +
-                                std::to_string(a.threads) + ")");
-  const app::Resolution r = app::parse_resolution(a.res);
-  app::ScalingOptions o;
-  o.scene_name = a.scene.scene;
-  o.width = r.width;
-  o.height = r.height;
-  o.threads = a.threads;
-  o.frames = a.frames_given ? a.frames : 20;
-  // The algorithm options given (knobs) apply to every row; only the algorithm changes.
-  const std::vector<std::string> names = !a.scaling_algos.empty() ? a.scaling_algos
-                                         : a.algo_given          ? std::vector<std::string>{a.algo.algo}
-                                                                 : app::algorithm_names();
-  for (const auto& n : names) {
-    app::AlgoArgs x = a.algo;
-    x.algo = n;
-    o.algos.push_back(x);
+class ScalingMode final : public BenchMode {
+ public:
+  bool chosen(const BenchArgs& a) const override { return a.scaling; }
+  void check(const BenchArgs& a) const override {
+    if (a.truth || a.sweep || a.quick || !a.blocks.empty() || a.peer)
+      throw std::invalid_argument("--scaling times frames only: drop --truth, --sweep, --quick, --blocks, --peer");
+    if (a.threads < 2)
+      throw std::invalid_argument("--scaling compares 1 thread with --threads N, which must be at least 2 (got " +
+                                  std::to_string(a.threads) + ")");
   }
-  o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --scaling: %s\n", line.c_str()); };
-  const scene::Scene sc = load(a.scene);
-  const app::ScalingResult res = app::run_scaling(sc, o);
-  if (!a.format_given) std::printf("%s", app::scaling_markdown(o, res).c_str());
-  else if (a.format == "csv") {
-    std::printf("%s\n", app::scaling_csv_header().c_str());
-    for (const auto& row : res.rows) std::printf("%s\n", app::scaling_csv(row).c_str());
-  } else {
-    for (const auto& row : res.rows) std::printf("%s\n", app::scaling_json(row).c_str());
+  int run(const BenchArgs& a) const override {
+    const app::Resolution r = app::parse_resolution(a.res);
+    app::ScalingOptions o;
+    o.scene_name = a.scene.scene;
+    o.width = r.width;
+    o.height = r.height;
+    o.threads = a.threads;
+    o.frames = a.given("--frames") ? a.frames : 20;
+    // The algorithm options given (knobs) apply to every row; only the algorithm changes.
+    const std::vector<std::string> names = !a.scaling_algos.empty() ? a.scaling_algos
+                                           : a.given("--algo")     ? std::vector<std::string>{a.algo.algo}
+                                                                   : app::algorithm_names();
+    for (const auto& n : names) {
+      app::AlgoArgs x = a.algo;
+      x.algo = n;
+      o.algos.push_back(x);
+    }
+    o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --scaling: %s\n", line.c_str()); };
+    const scene::Scene sc = load(a.scene);
+    const app::ScalingResult res = app::run_scaling(sc, o);
+    if (!a.given("--format")) std::printf("%s", app::scaling_markdown(o, res).c_str());
+    else if (a.format == "csv") {
+      std::printf("%s\n", app::scaling_csv_header().c_str());
+      for (const auto& row : res.rows) std::printf("%s\n", app::scaling_csv(row).c_str());
+    } else {
+      for (const auto& row : res.rows) std::printf("%s\n", app::scaling_json(row).c_str());
+    }
+    std::fflush(stdout);
+    for (const auto& row : res.rows)
+      if (!row.image_identical)
+        std::fprintf(stderr, "penumbra: error: bench --scaling: %s: the 1-thread and %d-thread frames differ (%s)\n",
+                     row.algo.c_str(), row.threads, row.mismatch.c_str());
+    return res.all_identical() ? 0 : 1;
   }
-  std::fflush(stdout);
-  for (const auto& row : res.rows)
-    if (!row.image_identical)
-      std::fprintf(stderr, "penumbra: error: bench --scaling: %s: the 1-thread and %d-thread frames differ (%s)\n",
-                   row.algo.c_str(), row.threads, row.mismatch.c_str());
-  return res.all_identical() ? 0 : 1;
+};
+
+// `penumbra bench --peer`: penumbra's frame times against llvmpipe's, same settings.
+class PeerMode final : public BenchMode {
+ public:
+  bool chosen(const BenchArgs& a) const override { return a.peer; }
+  void check(const BenchArgs& a) const override {
+    if (a.scene.resolution != 0 || !a.scene.light_shape.empty() || a.scene.light_radius || !a.scene.light_size.empty() ||
+        a.scene.floor != "auto")
+      throw std::invalid_argument("--peer: the peer renders the scene as loaded by name; drop --resolution, --light-*, --floor");
+    if (a.truth || a.sweep || a.quick) throw std::invalid_argument("--peer times frames only: drop --truth, --sweep, --quick");
+  }
+  int run(const BenchArgs& a) const override {
+    const app::Resolution r = app::parse_resolution(a.res);
+    app::PeerBenchOptions o;
+    if (!a.peer_algos.empty()) o.algorithms = a.peer_algos;
+    else if (a.given("--algo")) o.algorithms = {a.algo.algo};
+    o.scene_name = a.scene.scene;
+    o.width = r.width;
+    o.height = r.height;
+    o.threads = a.threads;
+    o.frames = a.frames;
+    o.rounds = a.peer_rounds;
+    o.peer_exe = app::find_peer_exe(a.peer_exe);   // a clear error before any work
+    o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra bench --peer: %s\n", line.c_str()); };
+    const scene::Scene sc = load(a.scene);
+    std::printf("%s", app::peer_table_markdown(app::run_peer_bench(sc, o), o).c_str());
+    return 0;
+  }
+};
+
+// `penumbra bench` without --algo: the sweep over algorithms, knobs, scenes, lights,
+// resolutions and threads; --algo restricts it to one algorithm, --res puts every row at one size.
+class SweepMode final : public BenchMode {
+ public:
+  bool chosen(const BenchArgs& a) const override { return a.sweep || a.quick || !a.blocks.empty() || !a.given("--algo"); }
+  int run(const BenchArgs& a) const override {
+    app::SweepOptions o;
+    o.quick = a.quick;
+    o.out_dir = a.out_dir;
+    o.frames = a.frames;
+    o.font = a.font;
+    o.blocks = a.blocks;
+    o.truth_samples = a.given("--truth-samples") ? a.truth_samples : 0;
+    if (a.given("--res")) {
+      const app::Resolution r = app::parse_resolution(a.res);
+      o.width = r.width;
+      o.height = r.height;
+    }
+    if (a.given("--algo")) o.algorithms = {a.algo.algo};
+    if (a.given("--scene") || a.given("--threads"))
+      std::fprintf(stderr, "penumbra: warning: the sweep chooses its own scenes and threads; --scene and --threads are ignored\n");
+    return app::sweep_command(o);
+  }
+};
+
+// `penumbra bench --algo A`: one configuration, one JSON object (or CSV row).
+class SingleMode final : public BenchMode {
+ public:
+  bool chosen(const BenchArgs&) const override { return true; }
+  int run(const BenchArgs& a) const override {
+    const app::Resolution r = app::parse_resolution(a.res);
+    const scene::Scene sc = load(a.scene);
+    app::BenchConfig c;
+    c.algo = a.algo;
+    c.scene_name = a.scene.scene;
+    c.width = r.width;
+    c.height = r.height;
+    c.threads = a.threads;
+    c.simd = kSimdNames.at(a.simd);
+    c.frames = a.frames;
+    c.truth = a.truth;
+    c.truth_samples = a.truth_samples;
+    const app::BenchRow row = app::run_bench(sc, c);
+    if (a.format == "csv") std::printf("%s\n%s\n", app::csv_header().c_str(), app::to_csv(row).c_str());
+    else std::printf("%s\n", app::to_json(row).c_str());
+    return 0;
+  }
+};
+
+// In the order they are tried: the single configuration is what remains.
+const std::vector<const BenchMode*>& bench_modes() {
+  static const ScalingMode scaling;
+  static const PeerMode peer;
+  static const SweepMode sweep;
+  static const SingleMode single;
+  static const std::vector<const BenchMode*> k = {&scaling, &peer, &sweep, &single};
+  return k;
 }
 
 int run_bench(const BenchArgs& a) {
-  if (a.sweep || a.quick || !a.blocks.empty() || !a.algo_given) return run_sweep(a);
-  const app::Resolution r = app::parse_resolution(a.res);
-  const scene::Scene sc = load(a.scene);
-  app::BenchConfig c;
-  c.algo = a.algo;
-  c.scene_name = a.scene.scene;
-  c.width = r.width;
-  c.height = r.height;
-  c.threads = a.threads;
-  c.simd = kSimdNames.at(a.simd);
-  c.frames = a.frames;
-  c.truth = a.truth;
-  c.truth_samples = a.truth_samples;
-  const app::BenchRow row = app::run_bench(sc, c);
-  if (a.format == "csv") std::printf("%s\n%s\n", app::csv_header().c_str(), app::to_csv(row).c_str());
-  else std::printf("%s\n", app::to_json(row).c_str());
-  return 0;
+  for (const BenchMode* m : bench_modes())
+    if (m->chosen(a)) {
+      m->check(a);
+      return m->run(a);
+    }
+  throw std::logic_error("bench: no mode chosen");
 }
 
 // Shortest decimal that reads back as the same float, as a JSON number (not 17 digits of double).
@@ -451,15 +504,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
     if (*render) return run_render(ra);
     if (*info) return run_info(ia);
     if (*bench) {
-      ba.algo_given = bench->count("--algo") > 0;
-      ba.res_given = bench->count("--res") > 0;
-      ba.truth_samples_given = bench->count("--truth-samples") > 0;
-      ba.scene_given = bench->count("--scene") > 0;
-      ba.threads_given = bench->count("--threads") > 0;
-      ba.frames_given = bench->count("--frames") > 0;
-      ba.format_given = bench->count("--format") > 0;
-      if (ba.scaling) return run_scaling(ba);
-      if (ba.peer) return run_peer(ba);
+      ba.cmd = bench;
       return run_bench(ba);
     }
     if (*stress) {
