@@ -85,8 +85,9 @@ class TechniqueWith : public Technique {
 // What the bench sweep's knob block runs of a technique (app/bench_sweep.h). `quality` are its
 // quality knobs: every sweep row spells them out, at their defaults unless a point sets them, so
 // the knob block's default point and the other blocks' default rows are one configuration. Each
-// point of `full` (the full sweep) and `quick` (the reduced one) sets some of them, in `quality`
-// order where it sets several. No points: the knob block runs the default point alone.
+// point of `full` (the full sweep) and `quick` (the reduced one) sets some knobs: a quality knob
+// keeps its place in the spelling, any other follows them. No points: the knob block runs the
+// default point alone.
 struct SweepGrid {
   std::vector<std::string> quality;
   std::vector<KnobSequence> full, quick;
