@@ -1,6 +1,7 @@
 // The skips block of the bench: each skip on and off, alternating, same frame bytes.
 #include "app/cli_common.h"
 #include "app/bench_skips.h"
+#include "app/table.h"
 
 #include <algorithm>
 #include <chrono>
@@ -59,7 +60,7 @@ const std::vector<SkipSwitch>& skip_switches() {
        [](P&, A& a) { a.set("--no-wedge-plane-rejection", true); }, "--no-wedge-plane-rejection"},
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
-      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {"--samples", "4"},
+      {"caster_culling", "no volume for casters whose shadow cannot reach the view", "accum", {{"--samples", 4}},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling"},
@@ -70,11 +71,11 @@ const std::vector<SkipSwitch>& skip_switches() {
       {"caster_culling", "no volume for casters whose shadow cannot reach the view", "sv-zfail", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
       {"caster_culling", "no map draw for casters none of whose texels a visible fragment reads", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling",
+       {{"--shadow-projection", std::string("frustum")}}, [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling",
        "bunny-offscreen"},
       // The map's casters are culled there, so whole tiles of the 2048^2 map stay untouched.
       {"clear_touched_only", "full clears rewrite only the 64x64 tiles touched since the last clear", "pcf",
-       {"--shadow-projection", "frustum"}, [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears",
+       {{"--shadow-projection", std::string("frustum")}}, [](P&, A& a) { a.set("--no-touched-clears", true); }, "--no-touched-clears",
        "bunny-offscreen"},
       {"caster_culling", "no umbra or wedges for casters none of whose primitives can reach the view", "wedges", {},
        [](P&, A& a) { a.set("--no-caster-culling", true); }, "--no-caster-culling", "bunny-offscreen"},
@@ -109,12 +110,6 @@ scene::Scene skips_scene(const std::string& name) {
 
 namespace {
 
-std::string join_words(const std::vector<std::string>& v) {
-  std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? " " : "") + v[i];
-  return s;
-}
-
 template <class T>
 bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
@@ -148,7 +143,7 @@ SkipsResult run_skips(const SweepOptions& o) {
     row.name = sw.name;
     row.what = sw.what;
     row.algo = sw.algo;
-    row.knobs = join_words(sw.knobs);
+    row.knobs = shadows::knobs_text(sw.knobs);
     row.off_text = sw.off_text;
     row.scene = sw.scene;
     row.width = w;
@@ -164,7 +159,7 @@ SkipsResult run_skips(const SweepOptions& o) {
       const scene::Scene& sc = scenes.at(sw.scene).first;
       const shadows::PreparedScene& ps = scenes.at(sw.scene).second;
       PipelineOptions po_on{.threads = 2}, po_off{.threads = 2};
-      AlgoArgs a_on = parse_algo_args(sw.algo, sw.knobs, "skips"), a_off = a_on;
+      AlgoArgs a_on = algo_args(sw.algo, sw.knobs, "skips"), a_off = a_on;
       sw.off(po_off, a_off);
       Pipeline p_on(po_on), p_off(po_off);
       Framebuffer fb_on = shadows::make_frame_buffer(w, h), fb_off = shadows::make_frame_buffer(w, h);
@@ -209,9 +204,16 @@ SkipsResult run_skips(const SweepOptions& o) {
   return res;
 }
 
-std::string skips_csv_header() {
-  return "skip,algo,scene,knobs,off,res,threads,frames,ms_on,ms_off,ratio_off_on,image_identical,stats_on,stats_off,failure";
+namespace {
+
+std::vector<std::string> skips_csv_columns() {
+  return {"skip", "algo", "scene", "knobs", "off", "res", "threads", "frames", "ms_on", "ms_off", "ratio_off_on", "image_identical",
+          "stats_on", "stats_off", "failure"};
 }
+
+}  // namespace
+
+std::string skips_csv_header() { return csv_line(skips_csv_columns()); }
 
 std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
   std::ostringstream m;
@@ -222,21 +224,26 @@ std::string skips_markdown(const SweepOptions& o, const SkipsResult& r) {
     << " timed frames, on and off alternating (medians). `off / on` > 1: the skip saves time. "
     << "`image identical`: colour (target 0) and visibility (target 1) bytes equal with the skip on and off. "
     << fmt("%.0f", r.seconds) << " s; load average before " << r.load_before << ", after " << r.load_after << ".\n\n";
-  m << "| skip | what it skips | algo | off by | ms on | ms off | off / on | image identical | counters on (off where different) |\n";
-  m << "|---|---|---|---|---|---|---|---|---|\n";
+  Table t({"skip", "what it skips", "algo", "off by", "ms on", "ms off", "off / on", "image identical",
+           "counters on (off where different)"});
   for (const SkipRow& row : r.rows) {
-    m << "| " << row.name << " | " << row.what << " | " << row.algo << (row.knobs.empty() ? "" : " " + row.knobs)
-      << (row.scene == "bunny" ? "" : " (" + row.scene + ")") << " | `"
-      << row.off_text << "` | ";
+    std::vector<std::string> c = {row.name, row.what,
+                                  row.algo + (row.knobs.empty() ? "" : " " + row.knobs) + (row.scene == "bunny" ? "" : " (" + row.scene + ")"),
+                                  "`" + row.off_text + "`"};
     if (!row.failure.empty()) {
-      m << "failed: " << row.failure << " | | | | |\n";
+      c.push_back("failed: " + row.failure);
+      c.resize(t.columns());
+      t.add(std::move(c));
       continue;
     }
     std::string counters = stats_text(row.stats_on, ", ");
     if (row.stats_on != row.stats_off) counters += " (off: " + stats_text(row.stats_off, ", ") + ")";
-    m << fmt("%.2f", row.ms_on) << " | " << fmt("%.2f", row.ms_off) << " | " << fmt("%.3f", row.ratio) << " | "
-      << (row.image_identical ? "yes" : "**NO**") << " | " << counters << " |\n";
+    for (std::string x : {fmt("%.2f", row.ms_on), fmt("%.2f", row.ms_off), fmt("%.3f", row.ratio),
+                          std::string(row.image_identical ? "yes" : "**NO**"), counters})
+      c.push_back(std::move(x));
+    t.add(std::move(c));
   }
+  m << t.markdown();
   return m.str();
 }
 
@@ -245,23 +252,22 @@ std::vector<std::string> write_skips_outputs(const SweepOptions& o, const SkipsR
   fs::create_directories(o.out_dir);
   const std::string csv_path = (fs::path(o.out_dir) / "skips.csv").string();
   const std::string md_path = (fs::path(o.out_dir) / "skips.md").string();
-  std::string csv = skips_csv_header() + "\n";
+  Table csv(skips_csv_columns());
   for (const SkipRow& row : r.rows) {
-    std::ostringstream l;
-    l << row.name << ',' << row.algo << ',' << row.scene << ',' << row.knobs << ',' << row.off_text << ',' << row.width << 'x' << row.height << ','
-      << row.threads << ',' << row.frames << ',';
-    if (row.failure.empty())
-      l << row.ms_on << ',' << row.ms_off << ',' << row.ratio << ',' << (row.image_identical ? "true" : "false") << ','
-        << stats_text(row.stats_on, ";") << ',' << stats_text(row.stats_off, ";") << ',';
-    else {
-      std::string f = row.failure;
-      std::replace(f.begin(), f.end(), ',', ';');
-      std::replace(f.begin(), f.end(), '\n', ' ');
-      l << ",,,,,," << f;
+    std::vector<std::string> c = {row.name,   row.algo, row.scene, row.knobs, row.off_text, std::to_string(row.width) + "x" + std::to_string(row.height),
+                                  std::to_string(row.threads), std::to_string(row.frames)};
+    if (row.failure.empty()) {
+      for (std::string x : {stream_number(row.ms_on), stream_number(row.ms_off), stream_number(row.ratio),
+                            std::string(row.image_identical ? "true" : "false"), stats_text(row.stats_on, ";"),
+                            stats_text(row.stats_off, ";"), std::string()})
+        c.push_back(std::move(x));
+    } else {
+      c.resize(csv.columns() - 1);
+      c.push_back(row.failure);   // quoted by the writer when it holds a comma
     }
-    csv += l.str() + "\n";
+    csv.add(std::move(c));
   }
-  write_text(csv_path, csv);
+  write_text(csv_path, csv.csv());
   write_text(md_path, skips_markdown(o, r));
   return {csv_path, md_path};
 }

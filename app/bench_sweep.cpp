@@ -4,6 +4,7 @@
 #include "app/bench_sweep.h"
 #include "app/bench_skips.h"
 #include "app/bench_lod.h"
+#include "app/table.h"
 
 #include <algorithm>
 #include <chrono>
@@ -50,42 +51,29 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 
 std::string res_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
-// The quality knobs of an algorithm at their defaults (the registry's), spelled out, so that a
-// knob sweep's default point and the default-knob rows of the other blocks are one configuration.
-std::vector<std::string> default_knobs(const std::string& algo) {
-  static const std::map<std::string, std::vector<std::string>> quality = {
-      {"shadowmap", {"--shadow-res"}},
-      {"pcf", {"--shadow-res", "--pcf"}},
-      {"pcss", {"--shadow-res", "--blocker-grid", "--filter-grid"}},
-      {"sv-zpass", {"--extrude"}},
-      {"sv-zfail", {"--extrude"}},
-      {"accum", {"--samples"}},
-      {"wedges", {"--coverage", "--extrude", "--visibility-scale"}},
-  };
-  const auto it = quality.find(algo);
-  if (it == quality.end()) return {};
+// The quality knobs of an algorithm (its registry entry's sweep grid) at their defaults, spelled
+// out, so that a knob sweep's default point and the default-knob rows of the other blocks are one
+// configuration.
+shadows::KnobSequence default_knobs(const std::string& algo) {
+  const shadows::TechniqueInfo* t = shadows::find_technique(algo);
+  if (!t) return {};
   const AlgoArgs defaults;
-  std::vector<std::string> knobs;
-  for (const std::string& flag : it->second) {
-    knobs.push_back(flag);
-    knobs.push_back(defaults.text(flag));
-  }
+  shadows::KnobSequence knobs;
+  for (const std::string& flag : t->sweep.quality) knobs.emplace_back(flag, defaults.get(flag));
   return knobs;
 }
 
-std::vector<std::string> with(std::vector<std::string> knobs, const std::string& flag, const std::string& value) {
-  for (std::size_t i = 0; i + 1 < knobs.size(); i += 2)
-    if (knobs[i] == flag) {
-      knobs[i + 1] = value;
+// `knobs` with `flag` set to `value`: in its place when present, else appended.
+shadows::KnobSequence with(shadows::KnobSequence knobs, const std::string& flag, const shadows::KnobValue& value) {
+  for (auto& [f, v] : knobs)
+    if (f == flag) {
+      v = value;
       return knobs;
     }
-  knobs.push_back(flag);
-  knobs.push_back(value);
+  knobs.emplace_back(flag, value);
   return knobs;
 }
 
-// The algorithm flags as `penumbra bench` parses them, so the sweep accepts exactly what the
-// command line does (and the wedges' flags need nothing here but their names).
 std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 14695981039346656037ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
@@ -105,7 +93,7 @@ bool has_group(const SweepPoint& p, const std::string& g) {
 
 }  // namespace
 
-std::string SweepPoint::knob_text() const { return join(knobs, " "); }
+std::string SweepPoint::knob_text() const { return shadows::knobs_text(knobs); }
 
 std::string SweepPoint::key() const {
   std::ostringstream o;
@@ -145,7 +133,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   std::vector<SweepPoint> plan;
   std::map<std::string, std::size_t> index;
   auto add = [&](const std::string& group, const std::string& scene, int scene_res, const std::string& light, Res r, int t,
-                 const std::string& algo, std::vector<std::string> knobs, bool truth) {
+                 const std::string& algo, shadows::KnobSequence knobs, bool truth) {
     if (!has(algo) || !wanted(group)) return;
     SweepPoint p;
     p.scene = scene;
@@ -157,7 +145,7 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
     p.threads = t;
     p.algo = algo;
     p.knobs = std::move(knobs);
-    (void)parse_algo_args(p.algo, p.knobs, "sweep");  // refuse a bad knob before hours of running
+    (void)algo_args(p.algo, p.knobs, "sweep");  // refuse a bad knob before hours of running
     const std::string k = p.key();
     auto it = index.find(k);
     if (it == index.end()) {
@@ -174,34 +162,20 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   const Res base{bw, bh};
   const auto d = [](const std::string& a) { return default_knobs(a); };
 
-  // knobs: every algorithm over its quality knobs on the base configuration.
-  {
-    const std::string g = "knobs";
-    add(g, "bunny", 0, "medium", base, 2, "none", d("none"), true);
-    const std::vector<std::string> maps = o.quick ? std::vector<std::string>{"1024", "2048"}
-                                                  : std::vector<std::string>{"512", "1024", "2048", "4096"};
-    for (const auto& s : maps) add(g, "bunny", 0, "medium", base, 2, "shadowmap", with(d("shadowmap"), "--shadow-res", s), true);
-    for (const auto& k : o.quick ? std::vector<std::string>{"3", "7"} : std::vector<std::string>{"3", "5", "7", "9"})
-      add(g, "bunny", 0, "medium", base, 2, "pcf", with(d("pcf"), "--pcf", k), true);
-    if (!o.quick)
-      for (const auto& s : {"1024", "4096"}) add(g, "bunny", 0, "medium", base, 2, "pcf", with(d("pcf"), "--shadow-res", s), true);
-    const std::vector<std::pair<std::string, std::string>> grids =
-        o.quick ? std::vector<std::pair<std::string, std::string>>{{"6", "8"}, {"3", "4"}}
-                : std::vector<std::pair<std::string, std::string>>{{"3", "4"}, {"3", "8"}, {"6", "4"}, {"6", "8"},
-                                                                   {"6", "16"}, {"9", "8"}, {"9", "16"}};
-    for (const auto& [b, f] : grids)
-      add(g, "bunny", 0, "medium", base, 2, "pcss", with(with(d("pcss"), "--blocker-grid", b), "--filter-grid", f), true);
-    for (const auto* sv : {"sv-zpass", "sv-zfail"})
-      for (const auto* e : {"gs", "cpu"}) add(g, "bunny", 0, "medium", base, 2, sv, with(d(sv), "--extrude", e), true);
-    for (const auto& n : o.quick ? std::vector<std::string>{"4", "16"} : std::vector<std::string>{"4", "16", "64", "256", "1024"})
-      add(g, "bunny", 0, "medium", base, 2, "accum", with(d("accum"), "--samples", n), true);
-    for (const auto* cov : {"exact", "lut"})
-      for (const auto& vs : o.quick ? std::vector<std::string>{"1"} : std::vector<std::string>{"1", "0.5", "0.25"})
-        add(g, "bunny", 0, "medium", base, 2, "wedges", with(with(d("wedges"), "--coverage", cov), "--visibility-scale", vs), true);
+  // knobs: every algorithm over its quality knobs on the base configuration, the points its
+  // registry entry lists (SweepGrid), or its default point when it lists none.
+  for (const shadows::TechniqueInfo& t : shadows::techniques()) {
+    const std::vector<shadows::KnobSequence>& points = o.quick ? t.sweep.quick : t.sweep.full;
+    if (points.empty()) add("knobs", "bunny", 0, "medium", base, 2, t.name, d(t.name), true);
+    for (const shadows::KnobSequence& point : points) {
+      shadows::KnobSequence k = d(t.name);
+      for (const auto& [flag, v] : point) k = with(std::move(k), flag, v);
+      add("knobs", "bunny", 0, "medium", base, 2, t.name, std::move(k), true);
+    }
   }
   // Outside its knob block accumulation runs with 16 samples (4 in the quick sweep): at 64 it
   // alone would take most of the sweep's hour, and its N-against-error curve is in the knobs.
-  auto dk = [&](const std::string& a) { return a == "accum" ? with(d(a), "--samples", o.quick ? "4" : "16") : d(a); };
+  auto dk = [&](const std::string& a) { return a == "accum" ? with(d(a), "--samples", o.quick ? 4 : 16) : d(a); };
 
   // scene-light: scenes x light sizes at default knobs.
   {
@@ -228,7 +202,8 @@ std::vector<SweepPoint> sweep_plan(const SweepOptions& o) {
   // table-5.2: CPU against GS extrusion, hard volumes and wedges, two bunny meshes.
   for (int mesh : {0, kSimplifiedBunny})
     for (const auto* a : {"sv-zfail", "wedges"})
-      for (const auto* e : {"cpu", "gs"}) add("table-5.2", "bunny", mesh, "medium", base, 2, a, with(d(a), "--extrude", e), true);
+      for (const auto* e : {"cpu", "gs"})
+        add("table-5.2", "bunny", mesh, "medium", base, 2, a, with(d(a), "--extrude", std::string(e)), true);
 
   // Run order: scene instance by scene instance (each loaded, prepared and put into Embree
   // once), in first-appearance order; the plan order within one.
@@ -298,7 +273,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       cfg.truth_samples = truth_samples;
       try {
         if (!load_failure.empty()) throw std::runtime_error(load_failure);
-        cfg.algo = parse_algo_args(p.algo, p.knobs, "sweep");
+        cfg.algo = algo_args(p.algo, p.knobs, "sweep");
         auto& pl = pipelines[p.threads];
         if (!pl) pl = std::make_unique<Pipeline>(PipelineOptions{.threads = p.threads});
         Framebuffer fb = shadows::make_frame_buffer(p.width, p.height);
@@ -352,18 +327,34 @@ SweepResult run_sweep(const SweepOptions& o) {
 // ---------------------------------------------------------------------------------------------
 // Outputs
 
-std::string sweep_csv_header() {
-  return "groups," + csv_header() + ",light,light_radius,scene_resolution,triangles,caster_triangles,frames,knobs,pixels,truth_samples";
+namespace {
+
+std::vector<std::string> sweep_csv_columns() {
+  std::vector<std::string> c = {"groups"};
+  for (std::string& x : csv_columns()) c.push_back(std::move(x));
+  for (const char* x : {"light", "light_radius", "scene_resolution", "triangles", "caster_triangles", "frames", "knobs", "pixels",
+                        "truth_samples"})
+    c.push_back(x);
+  return c;
 }
 
-std::string sweep_csv_row(const SweepRow& r) {
-  std::ostringstream o;
-  o << join(r.point.groups, ";") << ',' << to_csv(r.bench) << ',' << r.point.light << ',' << r.point.light_radius << ','
-    << r.point.scene_resolution << ',' << r.triangles << ',' << r.caster_triangles << ',' << r.bench.config.frames << ',' << r.point.knob_text() << ',';
-  if (r.bench.error) o << r.bench.error->pixels << ',' << r.bench.config.truth_samples;
-  else o << ',';
-  return o.str();
+std::vector<std::string> sweep_csv_cells(const SweepRow& r) {
+  std::vector<std::string> c = {join(r.point.groups, ";")};
+  for (std::string& x : csv_cells(r.bench)) c.push_back(std::move(x));
+  const bool e = r.bench.error.has_value();
+  for (std::string x : {r.point.light, stream_number(r.point.light_radius), std::to_string(r.point.scene_resolution),
+                        std::to_string(r.triangles), std::to_string(r.caster_triangles), std::to_string(r.bench.config.frames),
+                        r.point.knob_text(), e ? std::to_string(r.bench.error->pixels) : std::string(),
+                        e ? std::to_string(r.bench.config.truth_samples) : std::string()})
+    c.push_back(std::move(x));
+  return c;
 }
+
+}  // namespace
+
+std::string sweep_csv_header() { return csv_line(sweep_csv_columns()); }
+
+std::string sweep_csv_row(const SweepRow& r) { return csv_line(sweep_csv_cells(r)); }
 
 namespace {
 
@@ -394,23 +385,23 @@ const char* kBlockTitles[][2] = {
 };
 
 std::string md_table(const std::vector<const SweepRow*>& rows) {
-  std::ostringstream o;
-  o << "| algo | knobs | scene | triangles | light | res | threads | median ms | min | max | MAE | RMSE | p99 | max err | >0.05 | >0.01 |\n";
-  o << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  Table t({"algo", "knobs", "scene", "triangles", "light", "res", "threads", "median ms", "min", "max", "MAE", "RMSE", "p99", "max err",
+           ">0.05", ">0.01"});
   for (const SweepRow* r : rows) {
     const auto& p = r->point;
     const auto& b = r->bench;
-    o << "| " << p.algo << " | " << p.knob_text() << " | " << scene_text(p) << " | " << r->triangles << " | " << p.light << " ("
-      << fmt("%g", p.light_radius) << ") | " << res_text(p.width, p.height) << " | " << p.threads << " | "
-      << ms_text(b.median_ms) << " | " << ms_text(b.min_ms) << " | " << ms_text(b.max_ms) << " | ";
+    std::vector<std::string> c = {p.algo, p.knob_text(), scene_text(p), std::to_string(r->triangles),
+                                  p.light + " (" + fmt("%g", p.light_radius) + ")", res_text(p.width, p.height),
+                                  std::to_string(p.threads), ms_text(b.median_ms), ms_text(b.min_ms), ms_text(b.max_ms)};
     if (b.error)
-      o << fmt("%.4f", b.error->mae) << " | " << fmt("%.4f", b.error->rmse) << " | " << fmt("%.3f", b.error->p99) << " | "
-        << fmt("%.3f", b.error->max_err) << " | " << fmt("%.2f%%", 100 * b.error->frac_over_005) << " | "
-        << fmt("%.2f%%", 100 * b.error->frac_over_001) << " |\n";
+      for (std::string x : {fmt("%.4f", b.error->mae), fmt("%.4f", b.error->rmse), fmt("%.3f", b.error->p99), fmt("%.3f", b.error->max_err),
+                            fmt("%.2f%%", 100 * b.error->frac_over_005), fmt("%.2f%%", 100 * b.error->frac_over_001)})
+        c.push_back(std::move(x));
     else
-      o << "| | | | | |\n";
+      c.resize(c.size() + 6);
+    t.add(std::move(c));
   }
-  return o.str();
+  return t.markdown();
 }
 
 std::vector<const SweepRow*> rows_of(const SweepResult& r, const std::string& group) {
@@ -506,10 +497,10 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
 
   // sweep.csv
   {
-    std::string csv = sweep_csv_header() + "\n";
+    Table csv(sweep_csv_columns());
     for (const SweepRow& row : r.rows)
-      if (row.failure.empty()) csv += sweep_csv_row(row) + "\n";
-    write_text(out("sweep.csv"), csv);
+      if (row.failure.empty()) csv.add(sweep_csv_cells(row));
+    write_text(out("sweep.csv"), csv.csv());
     written.push_back(out("sweep.csv"));
   }
 
@@ -552,17 +543,17 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
   const std::vector<const SweepRow*> gt = rows_of(r, "growth-tris"), gp = rows_of(r, "growth-px");
   std::map<std::string, Slopes> slope_tris, slope_px;
   {
-    std::string csv = "axis,algo,knobs,scene,scene_resolution,triangles,width,height,pixels,threads,median_ms,min_ms,max_ms\n";
+    Table csv({"axis", "algo", "knobs", "scene", "scene_resolution", "triangles", "width", "height", "pixels", "threads", "median_ms",
+               "min_ms", "max_ms"});
     for (const auto& [axis, rows] : {std::pair{"triangles", &gt}, std::pair{"pixels", &gp}})
       for (const SweepRow* row : *rows) {
         const auto& p = row->point;
-        std::ostringstream l;
-        l << axis << ',' << p.algo << ',' << p.knob_text() << ',' << p.scene << ',' << p.scene_resolution << ',' << row->triangles << ','
-          << p.width << ',' << p.height << ',' << static_cast<long long>(p.width) * p.height << ',' << p.threads << ','
-          << row->bench.median_ms << ',' << row->bench.min_ms << ',' << row->bench.max_ms << '\n';
-        csv += l.str();
+        csv.add({axis, p.algo, p.knob_text(), p.scene, std::to_string(p.scene_resolution), std::to_string(row->triangles),
+                 std::to_string(p.width), std::to_string(p.height), std::to_string(static_cast<long long>(p.width) * p.height),
+                 std::to_string(p.threads), stream_number(row->bench.median_ms), stream_number(row->bench.min_ms),
+                 stream_number(row->bench.max_ms)});
       }
-    write_text(out("growth.csv"), csv);
+    write_text(out("growth.csv"), csv.csv());
     written.push_back(out("growth.csv"));
 
     plot::Figure f;
@@ -627,8 +618,8 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
       << truth_samples_of(o) << " rays per pixel).\n\n";
     const auto t51 = rows_of(r, "table-5.1");
     t << "## Table 5.1: PCSS against penumbra wedges\n\n";
-    t << "| res | PCSS ms | PCSS Hz | PCSS 30 Hz | PCSS MAE | wedges ms | wedges Hz | wedges 30 Hz | wedges MAE | wedges / PCSS time |\n";
-    t << "|---|---|---|---|---|---|---|---|---|---|\n";
+    Table t1({"res", "PCSS ms", "PCSS Hz", "PCSS 30 Hz", "PCSS MAE", "wedges ms", "wedges Hz", "wedges 30 Hz", "wedges MAE",
+              "wedges / PCSS time"});
     std::set<std::pair<int, int>> seen;
     std::vector<std::pair<int, int>> res51;
     for (const SweepRow* row : t51)
@@ -637,18 +628,25 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
     for (const auto& [w, h] : res51) {
       const SweepRow* a = find_row(t51, "pcss", w, h);
       const SweepRow* b = find_row(t51, "wedges", w, h);
-      auto cells = [&](const SweepRow* x) {
-        if (!x) return std::string("- | - | - | -");
-        return ms_text(x->bench.median_ms) + " | " + fmt("%.1f", 1000.0 / x->bench.median_ms) + " | " + bar_text(x) + " | " +
-               (x->bench.error ? fmt("%.4f", x->bench.error->mae) : std::string("-"));
-      };
-      t << "| " << res_text(w, h) << " | " << cells(a) << " | " << cells(b) << " | "
-        << (a && b ? fmt("%.2f", b->bench.median_ms / a->bench.median_ms) : std::string("-")) << " |\n";
+      std::vector<std::string> c = {res_text(w, h)};
+      for (const SweepRow* x : {a, b}) {
+        if (!x) {
+          c.insert(c.end(), 4, "-");
+          continue;
+        }
+        c.push_back(ms_text(x->bench.median_ms));
+        c.push_back(fmt("%.1f", 1000.0 / x->bench.median_ms));
+        c.push_back(bar_text(x));
+        c.push_back(x->bench.error ? fmt("%.4f", x->bench.error->mae) : std::string("-"));
+      }
+      c.push_back(a && b ? fmt("%.2f", b->bench.median_ms / a->bench.median_ms) : std::string("-"));
+      t1.add(std::move(c));
     }
+    t << t1.markdown();
     t << "\n## Table 5.2: geometry-shader against CPU extrusion\n\n";
     const auto t52 = rows_of(r, "table-5.2");
-    t << "| bunny mesh | bunny triangles | algo | CPU ms | GS ms | GS faster by | CPU 30 Hz | GS 30 Hz | MAE | passes CPU | passes GS |\n";
-    t << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    Table t2({"bunny mesh", "bunny triangles", "algo", "CPU ms", "GS ms", "GS faster by", "CPU 30 Hz", "GS 30 Hz", "MAE", "passes CPU",
+              "passes GS"});
     for (int mesh : {0, 1000}) {
       for (const auto* a : {"sv-zfail", "wedges"}) {
         const SweepRow* c = nullptr;
@@ -657,15 +655,14 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
           if (row->point.algo == a && row->point.scene_resolution == mesh) (row->bench.config.algo.extrude == "cpu" ? c : g) = row;
         if (!c && !g) continue;
         const SweepRow* any = c ? c : g;
-        t << "| " << (mesh ? "simplified (--resolution " + std::to_string(mesh) + ")" : std::string("builtin")) << " | "
-          << any->caster_triangles << " | " << a << " | " << (c ? ms_text(c->bench.median_ms) : "-") << " | "
-          << (g ? ms_text(g->bench.median_ms) : "-") << " | "
-          << (c && g ? fmt("%+.0f%%", 100.0 * (c->bench.median_ms / g->bench.median_ms - 1.0)) : std::string("-")) << " | "
-          << bar_text(c) << " | " << bar_text(g) << " | "
-          << (any->bench.error ? fmt("%.4f", any->bench.error->mae) : std::string("-")) << " | " << passes_text(c) << " | "
-          << passes_text(g) << " |\n";
+        t2.add({mesh ? "simplified (--resolution " + std::to_string(mesh) + ")" : std::string("builtin"),
+                std::to_string(any->caster_triangles), a, c ? ms_text(c->bench.median_ms) : "-", g ? ms_text(g->bench.median_ms) : "-",
+                c && g ? fmt("%+.0f%%", 100.0 * (c->bench.median_ms / g->bench.median_ms - 1.0)) : std::string("-"), bar_text(c),
+                bar_text(g), any->bench.error ? fmt("%.4f", any->bench.error->mae) : std::string("-"), passes_text(c),
+                passes_text(g)});
       }
     }
+    t << t2.markdown();
     t << "\n\"GS faster by\" = CPU time / GS time - 1 (the report's headline: GS wedge extrusion 21% faster for certain meshes).\n";
     std::vector<std::string> missing;
     for (const SweepRow& row : r.rows)
@@ -694,24 +691,21 @@ std::vector<std::string> write_sweep_outputs(const SweepOptions& o, const SweepR
     m << "Any row alone: `penumbra bench --scene S [--resolution N] --light-radius R --res WxH --threads T --frames F --algo A <knobs> --truth`.\n\n";
     if (!front.empty()) {
       m << "## Pareto front (knob block): the most accurate algorithm at each budget\n\n";
-      m << "| up to ms | algo | knobs | MAE |\n|---|---|---|---|\n";
+      Table front_table({"up to ms", "algo", "knobs", "MAE"});
       for (const SweepRow* row : front)
-        m << "| " << ms_text(row->bench.median_ms) << " | " << row->point.algo << " | " << row->point.knob_text() << " | "
-          << fmt("%.4f", row->bench.error->mae) << " |\n";
-      m << "\n";
+        front_table.add({ms_text(row->bench.median_ms), row->point.algo, row->point.knob_text(), fmt("%.4f", row->bench.error->mae)});
+      m << front_table.markdown() << "\n";
     }
     if (!slope_tris.empty() || !slope_px.empty()) {
       m << "## Cost growth: log-log slopes of time against work (1 = linear)\n\n";
-      m << "| algo | slope vs triangles (fit) | vs triangles (last step) | slope vs pixels (fit) | vs pixels (last step) |\n|---|---|---|---|---|\n";
+      Table slopes({"algo", "slope vs triangles (fit)", "vs triangles (last step)", "slope vs pixels (fit)", "vs pixels (last step)"});
       for (const std::string& a : algorithm_names()) {
         const auto it = slope_tris.find(a), ip = slope_px.find(a);
         if (it == slope_tris.end() && ip == slope_px.end()) continue;
-        m << "| " << a << " | " << (it != slope_tris.end() ? fmt("%.2f", it->second.fit) : "-") << " | "
-          << (it != slope_tris.end() ? fmt("%.2f", it->second.last) : "-") << " | "
-          << (ip != slope_px.end() ? fmt("%.2f", ip->second.fit) : "-") << " | "
-          << (ip != slope_px.end() ? fmt("%.2f", ip->second.last) : "-") << " |\n";
+        slopes.add({a, it != slope_tris.end() ? fmt("%.2f", it->second.fit) : "-", it != slope_tris.end() ? fmt("%.2f", it->second.last) : "-",
+                    ip != slope_px.end() ? fmt("%.2f", ip->second.fit) : "-", ip != slope_px.end() ? fmt("%.2f", ip->second.last) : "-"});
       }
-      m << "\n";
+      m << slopes.markdown() << "\n";
     }
     for (const auto& [g, title] : kBlockTitles) {
       const auto rows = rows_of(r, g);

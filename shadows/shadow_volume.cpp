@@ -311,9 +311,15 @@ TechniqueInfo shadow_volume_technique(VolumeCounting counting) {
       {"depth_prepass", "depth and the ambient term", "2.3"},
       {"volumes", "the light's volumes counted in the stencil buffer", zfail ? "2.3.2, eq. 2.3, fig. 2.6; 4.4 (GS)" : "2.3, fig. 2.6; 4.4 (GS)"},
       {"lit", "the direct light where the count is 0, then the display resolve", "2.3"}};
+  SweepGrid sweep;
+  sweep.quality = {"--extrude"};
+  sweep.full = {{{"--extrude", std::string("gs")}}, {{"--extrude", std::string("cpu")}}};
+  sweep.quick = sweep.full;
   if (counting == VolumeCounting::ZPass)
-    return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes);
-  return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)", traits, passes);
+    return describe<VolumeTechnique<VolumeCounting::ZPass>>("sv-zpass", "stencil shadow volumes counted z-pass (2.3)", traits, passes,
+                                                            sweep);
+  return describe<VolumeTechnique<VolumeCounting::ZFail>>("sv-zfail", "stencil shadow volumes counted z-fail, Carmack's reverse (2.3.2)",
+                                                          traits, passes, sweep);
 }
 
 }  // namespace penumbra::shadows
