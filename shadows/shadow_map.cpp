@@ -225,6 +225,19 @@ void ShadowMapTechnique::render_cube_map(Pipeline& p, const PreparedScene& s, co
   }
 }
 
+namespace {
+// The PCSS knobs both the frustum and the cube lookup take from the settings.
+template <class P>
+void set_pcss_knobs(P& pc, const ShadowMapSettings& cfg) {
+  pc.light_size = cfg.light_size;
+  pc.blocker_grid = cfg.blocker_grid;
+  pc.filter_grid = cfg.filter_grid;
+  pc.poisson = cfg.poisson;
+  pc.adaptive = cfg.adaptive;
+  pc.seed = cfg.seed;
+}
+}  // namespace
+
 void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const ShadowMapSettings& cfg,
                                 const FrameOptions& o, PassTimes& t) {
   FrameSkeleton f(p, fb, o, t, 0, "shadow mapping");
@@ -270,12 +283,7 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
         pc.near = cube_near_;
         pc.far = cube_far_;
         pc.search_near = cube_search_near_;
-        pc.light_size = cfg.light_size;
-        pc.blocker_grid = cfg.blocker_grid;
-        pc.filter_grid = cfg.filter_grid;
-        pc.poisson = cfg.poisson;
-        pc.adaptive = cfg.adaptive;
-        pc.seed = cfg.seed;
+        set_pcss_knobs(pc, cfg);
         for (const auto& obj : s.objects) {
           shaders::LitVS vs{obj.model, cam.view_projection, obj.normal_matrix};
           shaders::CubePcssLambertFS fs{pc, s.light.position, lc, obj.albedo, s.ambient, lfr};
@@ -326,14 +334,9 @@ shaders::PcssShadow ShadowMapTechnique::pcss_policy(const ShadowMapSettings& cfg
   pc.near = light_.near;
   pc.far = light_.far;
   pc.extent = light_.extent;
-  pc.light_size = cfg.light_size;
-  pc.blocker_grid = cfg.blocker_grid;
-  pc.filter_grid = cfg.filter_grid;
-  pc.poisson = cfg.poisson;
-  pc.adaptive = cfg.adaptive;
+  set_pcss_knobs(pc, cfg);
   pc.early_out_lit = pc.early_out_umbra = cfg.early_outs;
   pc.pyramid = pyramid;
-  pc.seed = cfg.seed;
   return pc;
 }
 
