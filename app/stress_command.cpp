@@ -182,24 +182,6 @@ bool is_exact(const std::string& algo) { return traits(algo).exact; }
 bool is_soft(const std::string& algo) { return traits(algo).soft; }
 bool has_extrusion(const std::string& algo) { return traits(algo).extrusion; }
 
-// Möller-Trumbore in double: does the segment o + t d, t in (0, tmax), cross triangle abc?
-bool segment_hits(const glm::dvec3& o, const glm::dvec3& d, double tmax, const glm::dvec3& a, const glm::dvec3& b,
-                  const glm::dvec3& c) {
-  const glm::dvec3 e1 = b - a, e2 = c - a;
-  const glm::dvec3 pv = glm::cross(d, e2);
-  const double det = glm::dot(e1, pv);
-  if (det == 0.0) return false;
-  const double inv = 1.0 / det;
-  const glm::dvec3 tv = o - a;
-  const double u = glm::dot(tv, pv) * inv;
-  if (u < 0.0 || u > 1.0) return false;
-  const glm::dvec3 qv = glm::cross(tv, e1);
-  const double v = glm::dot(d, qv) * inv;
-  if (v < 0.0 || u + v > 1.0) return false;
-  const double t = glm::dot(e2, qv) * inv;
-  return t > 0.0 && t < tmax;
-}
-
 // The eye and a 9 x 9 grid over 1.25 x its near rectangle: all outside every volume?
 bool camera_outside_volumes(const scene::Scene& s, int w, int h) {
   const scene::Camera& c = s.camera;
@@ -208,11 +190,12 @@ bool camera_outside_volumes(const scene::Scene& s, int w, int h) {
   const glm::dvec3 up = glm::cross(right, fwd);
   const double n = c.near, th = std::tan(glm::radians(double(c.fov_y_degrees)) / 2.0);
   const double hh = 1.25 * n * th, hw = hh * double(w) / double(h);
-  if (in_shadow_volume(s, eye)) return false;
+  const VolumeProbe probe(s);
+  if (probe.inside(eye)) return false;
   for (int j = 0; j <= 8; ++j)
     for (int i = 0; i <= 8; ++i) {
       const glm::dvec3 p = eye + n * fwd + (i / 4.0 - 1.0) * hw * right + (j / 4.0 - 1.0) * hh * up;
-      if (in_shadow_volume(s, p)) return false;
+      if (probe.inside(p)) return false;
     }
   return true;
 }
@@ -713,29 +696,27 @@ std::optional<std::string> penumbra_region_failure(const std::string& algo, cons
          " px is above the bound " + fmt("%.3f", bound);
 }
 
-bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p) {
-  const scene::Light& l = s.light;
-  const bool directional = l.type == scene::LightType::Directional;
-  const glm::vec4 lh = shadows::homogeneous_light(l);
-  glm::dvec3 d;
-  double tmax = 1.0;
-  if (directional) {
-    d = glm::dvec3(lh) * 1.0;
-    tmax = std::numeric_limits<double>::infinity();
-  } else {
-    d = glm::dvec3(l.position) - p;
+struct VolumeProbe::Impl {
+  shadows::PreparedScene scene;
+  shadows::GroundTruth casters;
+  explicit Impl(const scene::Scene& s) : scene(shadows::prepare(s)), casters(scene) {}
+};
+
+VolumeProbe::VolumeProbe(const scene::Scene& s) : impl_(std::make_unique<Impl>(s)) {}
+VolumeProbe::~VolumeProbe() = default;
+
+bool VolumeProbe::inside(const glm::dvec3& p) const {
+  // In the prepared scene's frame (its origin moved to the scene, shadows::prepare).
+  const glm::dvec3 q = p - impl_->scene.origin;
+  const scene::Light& l = impl_->scene.light;
+  if (l.type == scene::LightType::Directional) {
+    const glm::vec4 lh = shadows::homogeneous_light(l);   // (-d, 0): towards the light
+    return impl_->casters.occluded(glm::vec3(q), glm::vec3(lh), std::numeric_limits<float>::infinity());
   }
-  for (const auto& o : s.objects) {
-    if (!o.casts_shadow) continue;
-    const auto& m = o.mesh;
-    for (std::size_t i = 0; i + 2 < m.indices.size(); i += 3) {
-      glm::vec3 w[3];
-      for (int k = 0; k < 3; ++k) w[k] = glm::vec3(o.transform * glm::vec4(m.positions[m.indices[i + static_cast<std::size_t>(k)]], 1.0f));
-      if (segment_hits(p, d, tmax, glm::dvec3(w[0]), glm::dvec3(w[1]), glm::dvec3(w[2]))) return true;
-    }
-  }
-  return false;
+  return impl_->casters.occluded(glm::vec3(q), glm::vec3(glm::dvec3(l.position) - q), 1.0f);
 }
+
+bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p) { return VolumeProbe(s).inside(p); }
 
 StressResult run_stress_point(const StressPoint& pt, const std::string& algo, int threads, double time_limit_s) {
   const shadows::PreparedScene ps = shadows::prepare(pt.scene);

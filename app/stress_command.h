@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -128,6 +129,18 @@ std::optional<std::string> penumbra_region_failure(const std::string& algo, cons
 // directional light) crosses a triangle of a caster: p lies in a shadow volume. (On a closed
 // caster such a segment always crosses a light-facing triangle; open casters extrude both
 // sides, DrawableObject::two_sided, so any triangle bounds a volume.)
+// The casters are traced with Embree (shadows::GroundTruth::occluded); VolumeProbe builds them
+// once for many points, in_shadow_volume for one.
+class VolumeProbe {
+ public:
+  explicit VolumeProbe(const scene::Scene& s);
+  ~VolumeProbe();
+  bool inside(const glm::dvec3& p) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 bool in_shadow_volume(const scene::Scene& s, const glm::dvec3& p);
 
 }  // namespace penumbra::app

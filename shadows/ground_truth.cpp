@@ -206,6 +206,26 @@ GroundTruth& GroundTruth::operator=(GroundTruth&&) noexcept = default;
 
 std::size_t GroundTruth::triangle_count() const { return impl_->triangles; }
 
+bool GroundTruth::occluded(glm::vec3 origin, glm::vec3 direction, float tfar, bool casters_only) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay r;
+  r.org_x = origin.x;
+  r.org_y = origin.y;
+  r.org_z = origin.z;
+  r.tnear = 0.0f;
+  r.dir_x = direction.x;
+  r.dir_y = direction.y;
+  r.dir_z = direction.z;
+  r.time = 0.0f;
+  r.tfar = tfar;
+  r.mask = casters_only ? kMaskCasters : kMaskAll;
+  r.id = 0;
+  r.flags = 0;
+  rtcOccluded1(impl_->scene, &ctx, &r);
+  return r.tfar < 0.0f;   // an occluded ray gets tfar = -inf
+}
+
 float GroundTruth::visibility_at(glm::vec3 p, glm::vec3 normal, const AreaLight& light, int samples,
                                  std::uint32_t seed, glm::vec2 rotation, bool non_casters_occlude) const {
   if (samples < 1 || samples > kMaxSamples)

@@ -128,6 +128,11 @@ class GroundTruth {
                       std::uint32_t seed = 1, glm::vec2 rotation = glm::vec2(0.0f),
                       bool non_casters_occlude = true) const;
 
+  // Whether the ray origin + t direction, t in (0, tfar), hits a triangle: of a shadow caster
+  // only, or of any object. tfar may be infinite (a ray to a directional light). One ray,
+  // Embree's robust traversal, as every ray here.
+  bool occluded(glm::vec3 origin, glm::vec3 direction, float tfar, bool casters_only = true) const;
+
   std::size_t triangle_count() const;
 
  private:
