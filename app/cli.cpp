@@ -119,6 +119,8 @@ struct ExplainArgs {
   std::string pixel;
   std::string format = "text";
   app::AlgoArgs algo;
+  std::optional<std::uint32_t> primitive;
+  int object = -1;
 };
 
 // `penumbra explain` (app/explain_command.h).
@@ -174,6 +176,8 @@ int run_explain(const ExplainArgs& a) {
   o.height = r.height;
   o.threads = a.threads;
   o.pixel = app::parse_pixel(a.pixel);
+  o.primitive = a.primitive;
+  o.object = a.object;
   const scene::Scene sc = load(a.scene);
   const app::ExplainResult res = app::explain_pixel(sc, o);
   if (a.format == "json") std::printf("%s\n", app::explain_json(res, o).dump().c_str());
@@ -547,6 +551,10 @@ int penumbra::app::run_cli(int argc, char** argv) {
   explain->add_option("--format", ea.format, "Output format: text, or json (one object: visibility, passes, account)")
       ->check(CLI::IsMember({"text", "json"}))
       ->capture_default_str();
+  explain->add_option("--primitive", ea.primitive,
+                      "Also show the geometry stage of this input triangle of a caster's triangles with adjacency: its six "
+                      "vertices, its and its neighbours' facing, the silhouette edges and what the geometry shader emitted");
+  explain->add_option("--object", ea.object, "The object of --primitive (default: the first shadow caster)")->check(CLI::NonNegativeNumber);
   app::add_algo_options(explain, ea.algo);
 
   InfoArgs ia;

@@ -42,8 +42,16 @@ ExplainResult explain_pixel(const scene::Scene& sc, const ExplainOptions& o) {
   fo.width = o.width;
   fo.height = o.height;
   TechniqueState state;
+  int object = o.object;
+  if (o.primitive) {
+    for (std::size_t i = 0; i < r.scene.objects.size() && object < 0; ++i)
+      if (!r.scene.objects[i].adjacency.empty()) object = static_cast<int>(i);
+    if (object < 0) throw std::invalid_argument("--primitive: the scene has no shadow caster with adjacency");
+    r.primitive = shadows::adjacency_primitive(r.scene, object, *o.primitive);
+  }
   {
     shadows::PixelWatch watch(p, fb, r.scene, px);
+    if (o.primitive) watch.focus(object, *o.primitive);
     fo.observer = &watch;
     shadows::PassTimes t;
     FrameStats st;
@@ -107,6 +115,27 @@ std::string explain_text(const ExplainResult& r, const ExplainOptions& o) {
       out << "  draw " << d.index << " (" << to_string(d.source) << (d.object >= 0 ? " of object " + std::to_string(d.object) : std::string())
           << (d.info.geometry_shader ? ", geometry shader" : "") << "):\n";
       for (const RecordedFragment& f : d.fragments) out << "    " << fragment_text(d, f, r.scene) << "\n";
+    }
+  }
+  if (r.primitive) {
+    const shadows::AdjacencyPrimitive& a = *r.primitive;
+    static const char* const kNames[6] = {"v0", "a01", "v1", "a12", "v2", "a20"};
+    out << "\nprimitive " << a.triangle << " of object " << a.object << "'s triangles with adjacency"
+        << (a.reversed_copy ? " (the reversed copy of a two-sided caster)" : "") << ":\n";
+    for (int k = 0; k < 6; ++k)
+      out << "  " << kNames[k] << " = vertex " << a.indices[static_cast<std::size_t>(k)] << " at " << shadows::vec_text(glm::vec4(a.world[static_cast<std::size_t>(k)], 1.0f)) << "\n";
+    out << "  facing the light " << shadows::float_text(a.facing) << (a.facing > 0.0f ? " (faces it)" : " (does not face it: emits nothing)") << "\n";
+    static const char* const kEdges[3] = {"v0-v1", "v1-v2", "v2-v0"};
+    for (int e = 0; e < 3; ++e)
+      out << "  edge " << kEdges[e] << ": neighbour's facing " << shadows::float_text(a.neighbour_facing[static_cast<std::size_t>(e)])
+          << (a.silhouette[static_cast<std::size_t>(e)] ? ": a silhouette edge" : "") << "\n";
+    for (const auto& em : h.emitted) {
+      out << "  pass " << em.pass << ", draw " << em.draw << ": the geometry shader emitted " << em.primitives.size() << " primitives\n";
+      for (const RecordedPrimitive& pr : em.primitives) {
+        out << "    " << (pr.kind == PrimitiveKind::Triangle ? "triangle" : pr.kind == PrimitiveKind::Line ? "line" : "point");
+        for (const auto& v : pr.vertices) out << " " << shadows::vec_text(v.position);
+        out << "\n";
+      }
     }
   }
   out << "\naccount:\n";
@@ -188,6 +217,37 @@ nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions
     passes.push_back(pj);
   }
   j["passes"] = passes;
+  if (r.primitive) {
+    const shadows::AdjacencyPrimitive& a = *r.primitive;
+    json pj;
+    pj["object"] = a.object;
+    pj["triangle"] = a.triangle;
+    pj["reversed_copy"] = a.reversed_copy;
+    json verts = json::array();
+    for (int k = 0; k < 6; ++k) {
+      const glm::vec3& w = a.world[static_cast<std::size_t>(k)];
+      verts.push_back({{"index", a.indices[static_cast<std::size_t>(k)]}, {"world", json::array({w.x, w.y, w.z})}});
+    }
+    pj["vertices"] = verts;
+    pj["facing"] = a.facing;
+    json edges = json::array();
+    for (int e = 0; e < 3; ++e)
+      edges.push_back({{"neighbour_facing", a.neighbour_facing[static_cast<std::size_t>(e)]}, {"silhouette", a.silhouette[static_cast<std::size_t>(e)]}});
+    pj["edges"] = edges;
+    json emitted = json::array();
+    for (const auto& em : h.emitted) {
+      json prims = json::array();
+      for (const RecordedPrimitive& pr : em.primitives) {
+        json vs = json::array();
+        for (const auto& v : pr.vertices) vs.push_back(vec(v.position));
+        prims.push_back({{"kind", pr.kind == PrimitiveKind::Triangle ? "triangle" : pr.kind == PrimitiveKind::Line ? "line" : "point"},
+                         {"clip", vs}});
+      }
+      emitted.push_back({{"pass", em.pass}, {"draw", em.draw}, {"primitives", prims}});
+    }
+    pj["emitted"] = emitted;
+    j["primitive"] = pj;
+  }
   json acc;
   acc["lines"] = r.account.lines;
   acc["visibility"] = r.account.visibility;

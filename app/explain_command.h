@@ -5,6 +5,8 @@
 // technique's own account ending in the visibility the frame's visibility buffer holds there.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 #include <glm/vec2.hpp>
@@ -21,6 +23,10 @@ struct ExplainOptions {
   int width = 640, height = 480;
   int threads = 1;
   glm::ivec2 pixel{0};
+  // --primitive N [--object K]: also the geometry stage of input triangle N of object K's
+  // triangles with adjacency (K: the first caster when -1).
+  std::optional<std::uint32_t> primitive;
+  int object = -1;
 };
 
 struct ExplainResult {
@@ -31,6 +37,7 @@ struct ExplainResult {
   bool reached = false;             // some draw's primitive covered the pixel
   std::string technique_summary;
   std::vector<shadows::PassInfo> passes;
+  std::optional<shadows::AdjacencyPrimitive> primitive;
 };
 
 // Parses "X,Y" (whole numbers); throws std::invalid_argument naming the value.

@@ -7,6 +7,9 @@
 #include <set>
 #include <sstream>
 
+#include "shaders/shadow_volume_shaders.h"
+#include "shadows/shadow_volume.h"
+
 namespace penumbra::shadows {
 
 const char* to_string(DrawSource s) {
@@ -90,6 +93,39 @@ const RecordedFragment* last_written(const PixelHistory& h, const std::string& p
       }
   }
   return last;
+}
+
+AdjacencyPrimitive adjacency_primitive(const PreparedScene& s, int object, std::uint32_t triangle) {
+  if (object < 0 || object >= static_cast<int>(s.objects.size()))
+    throw std::invalid_argument("--object " + std::to_string(object) + ": the scene has " + std::to_string(s.objects.size()) + " objects");
+  const DrawableObject& o = s.objects[static_cast<std::size_t>(object)];
+  if (o.adjacency.empty())
+    throw std::invalid_argument("--object " + std::to_string(object) + " casts no shadow: it has no triangles with adjacency");
+  if (triangle >= o.silhouette_candidates)
+    throw std::invalid_argument("--primitive " + std::to_string(triangle) + ": object " + std::to_string(object) + " has " +
+                                std::to_string(o.silhouette_candidates) + " triangles with adjacency (0 to " +
+                                std::to_string(o.silhouette_candidates - 1) + ")");
+  AdjacencyPrimitive a;
+  a.object = object;
+  a.triangle = triangle;
+  a.reversed_copy = o.two_sided && triangle >= o.silhouette_candidates / 2;
+  const auto& verts = o.caster_vertices();
+  for (std::size_t k = 0; k < 6; ++k) {
+    a.indices[k] = o.adjacency[6 * static_cast<std::size_t>(triangle) + k];
+    a.world[k] = glm::vec3(o.model * glm::vec4(verts[a.indices[k]].position, 1.0f));
+  }
+  // The light as the volume shaders take it (shadow_volume.h): (x, y, z, 1) or (-d, 0).
+  const glm::vec4 light = homogeneous_light(s.light);
+  a.facing = shaders::light_facing(a.world[0], a.world[2], a.world[4], light);
+  for (int e = 0; e < 3; ++e) {
+    const glm::vec3& e0 = a.world[static_cast<std::size_t>(2 * e)];
+    const glm::vec3& adj = a.world[static_cast<std::size_t>(2 * e + 1)];
+    const glm::vec3& e1 = a.world[static_cast<std::size_t>((2 * e + 2) % 6)];
+    a.neighbour_facing[static_cast<std::size_t>(e)] = shaders::light_facing(e0, adj, e1, light);
+    a.silhouette[static_cast<std::size_t>(e)] = shaders::faces_light(a.world[0], a.world[2], a.world[4], light) &&
+                                                !shaders::faces_light(e0, adj, e1, light);
+  }
+  return a;
 }
 
 PixelAccount visibility_steps_account(const PixelHistory& h, const PreparedScene& s) {
@@ -217,6 +253,14 @@ void PixelWatch::after_draw(const Framebuffer& fb, const DrawState& st, const Dr
       pd.source = DrawSource::Caster;
     }
   }
+  if (pd.object == focus_object_ && pd.source == DrawSource::Adjacency && d.geometry_shader) {
+    EmittedPrimitives e;
+    e.draw = index;
+    for (const RecordedPrimitive& pr : record_.post_geometry)
+      if (pr.primitive_id == focus_triangle_) e.primitives.push_back(pr);
+    h_.emitted.push_back(std::move(e));
+    emitted_in_pass_.push_back(h_.emitted.size() - 1);
+  }
   std::set<std::uint32_t> ids;
   for (const RecordedFragment& f : pd.fragments) ids.insert(f.primitive_id);
   for (const RecordedPrimitive& pr : record_.post_clip)
@@ -233,6 +277,8 @@ void PixelWatch::after_command(const Framebuffer* fb, const std::string& what) {
 void PixelWatch::after_pass(const std::string& pass, const Framebuffer&) {
   for (std::size_t i = pass_draws_; i < h_.draws.size(); ++i) h_.draws[i].pass = pass;
   for (std::size_t i = pass_commands_; i < h_.commands.size(); ++i) h_.commands[i].pass = pass;
+  for (std::size_t i : emitted_in_pass_) h_.emitted[i].pass = pass;
+  emitted_in_pass_.clear();
   pass_draws_ = h_.draws.size();
   pass_commands_ = h_.commands.size();
   if (other_in_pass_) h_.other_draws.emplace_back(pass, other_in_pass_);

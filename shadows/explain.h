@@ -57,8 +57,16 @@ struct PixelCommand {
   PixelValue after;
 };
 
+// What the geometry stage emitted for one input primitive in one draw (PixelWatch::focus).
+struct EmittedPrimitives {
+  std::string pass;
+  int draw = 0;
+  std::vector<RecordedPrimitive> primitives;   // post-geometry, in emission order
+};
+
 struct PixelHistory {
   glm::ivec2 pixel{0};
+  std::vector<EmittedPrimitives> emitted;      // for the focused primitive, every GS draw of its object
   int width = 0, height = 0;
   std::vector<PixelDraw> draws;
   std::vector<PixelCommand> commands;
@@ -91,6 +99,13 @@ class PixelWatch final : public DrawObserver, public PassObserver {
   void after_command(const Framebuffer* fb, const std::string& what) override;
   void after_pass(const std::string& pass, const Framebuffer& fb) override;
 
+  // Also keep what the geometry shader emits for input triangle `triangle` of object `object`'s
+  // triangles with adjacency, in every draw of it.
+  void focus(int object, std::uint32_t triangle) {
+    focus_object_ = object;
+    focus_triangle_ = triangle;
+  }
+
   // The history so far (the final state is read from the frame buffer now).
   PixelHistory history() const;
 
@@ -107,6 +122,9 @@ class PixelWatch final : public DrawObserver, public PassObserver {
   int other_in_pass_ = 0;
   int draws_ = 0;
   PixelValue before_;
+  std::vector<std::size_t> emitted_in_pass_;
+  int focus_object_ = -1;
+  std::uint32_t focus_triangle_ = 0;
 };
 
 // A technique's reasoning about one pixel: lines of text, in order, the last of which names the
@@ -121,6 +139,23 @@ struct PixelAccount {
 
 // The last fragment of pass `pass` that was written at the pixel (null: none was).
 const RecordedFragment* last_written(const PixelHistory& h, const std::string& pass, const PixelDraw** draw = nullptr);
+
+// One input triangle of an object's triangles with adjacency, as the silhouette test sees it:
+// its six vertices (v0, a01, v1, a12, v2, a20) in world space, how much it faces the light
+// (shaders::light_facing), and per edge its neighbour's facing and whether the edge is a
+// silhouette (the triangle faces the light and the neighbour does not).
+struct AdjacencyPrimitive {
+  int object = -1;
+  std::uint32_t triangle = 0;
+  std::array<std::uint32_t, 6> indices{};
+  std::array<glm::vec3, 6> world{};
+  float facing = 0.0f;
+  std::array<float, 3> neighbour_facing{};
+  std::array<bool, 3> silhouette{};
+  bool reversed_copy = false;   // the second, reversed copy of a two-sided caster
+};
+// Throws std::invalid_argument naming the object or triangle when out of range or not a caster.
+AdjacencyPrimitive adjacency_primitive(const PreparedScene& s, int object, std::uint32_t triangle);
 
 // The account every technique has: the visibility buffer's value step by step (each clear and
 // each write, blended or not) to its last value.

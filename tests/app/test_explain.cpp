@@ -204,3 +204,78 @@ TEST(Explain, BadPixelsAreRefusedAndAnEmptyPixelIsSaidSo) {
   EXPECT_EQ(code, 1);
   EXPECT_NE(err.find("--pixel 64,0 is outside the 64x48 image"), std::string::npos) << err;
 }
+
+TEST(Explain, PrimitiveShowsItsAdjacencyItsSilhouetteEdgesAndWhatTheGeometryShaderEmitted) {
+  static const scene::Scene sc = scene::make_default_scene();
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  int caster = -1;
+  for (std::size_t i = 0; i < ps.objects.size() && caster < 0; ++i)
+    if (!ps.objects[i].adjacency.empty()) caster = static_cast<int>(i);
+  ASSERT_GE(caster, 0);
+  const shadows::DrawableObject& o = ps.objects[static_cast<std::size_t>(caster)];
+  // The light as a point (the default scene's is one) in double: an oracle for facing.
+  ASSERT_NE(ps.light.type, scene::LightType::Directional);
+  const glm::dvec3 L(ps.light.position);
+  // The cosine between the triangle's normal and the direction to the light from its centroid.
+  auto faces = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+    return glm::dot(glm::normalize(glm::cross(b - a, c - a)), glm::normalize(L - (a + b + c) / 3.0));
+  };
+  auto world = [&](std::uint32_t t, int k) { return glm::dvec3(o.model * glm::vec4(o.caster_vertices()[o.adjacency[6 * t + k]].position, 1.0f)); };
+  // Every 61st triangle, and the first five that the oracle finds clearly on the silhouette.
+  std::vector<std::uint32_t> tris;
+  for (std::uint32_t t = 0; t < o.silhouette_candidates; t += 61) tris.push_back(t);
+  int found = 0;
+  for (std::uint32_t t = 0; t < o.silhouette_candidates && found < 5; ++t) {
+    if (faces(world(t, 0), world(t, 2), world(t, 4)) < 1e-3) continue;
+    for (int e = 0; e < 3; ++e)
+      if (faces(world(t, 2 * e), world(t, 2 * e + 1), world(t, (2 * e + 2) % 6)) < -1e-3) {
+        tris.push_back(t);
+        ++found;
+        break;
+      }
+  }
+  ASSERT_EQ(found, 5);
+  int checked = 0, with_silhouette = 0;
+  for (const std::uint32_t t : tris) {
+    app::ExplainOptions opt;
+    opt.algo = args("sv-zfail");
+    opt.width = kW;
+    opt.height = kH;
+    opt.pixel = {kW / 2, kH / 2};
+    opt.primitive = t;
+    const app::ExplainResult r = app::explain_pixel(sc, opt);
+    ASSERT_TRUE(r.primitive);
+    const shadows::AdjacencyPrimitive& a = *r.primitive;
+    glm::dvec3 w[6];
+    for (int k = 0; k < 6; ++k) {
+      w[k] = world(t, k);
+      EXPECT_EQ(glm::vec3(w[k]), a.world[static_cast<std::size_t>(k)]) << "triangle " << t << " vertex " << k;
+    }
+    const double f = faces(w[0], w[2], w[4]);
+    if (std::abs(f) < 1e-3) continue;   // grazing: the oracle's rounding is not the shader's
+    ++checked;
+    EXPECT_EQ(a.facing > 0.0f, f > 0.0) << "triangle " << t;
+    int silhouettes = 0;
+    for (int e = 0; e < 3; ++e) {
+      const double n = faces(w[2 * e], w[2 * e + 1], w[(2 * e + 2) % 6]);
+      if (std::abs(n) < 1e-3) continue;
+      EXPECT_EQ(a.silhouette[static_cast<std::size_t>(e)], f > 0.0 && n <= 0.0) << "triangle " << t << " edge " << e;
+    }
+    for (bool s : a.silhouette) silhouettes += s ? 1 : 0;
+    with_silhouette += silhouettes > 0;
+    // z-fail draws the volumes in one geometry-shader draw of the caster: both caps and a quad
+    // (two triangles) per silhouette edge when the triangle faces the light, nothing otherwise.
+    ASSERT_EQ(r.history.emitted.size(), 1u) << "triangle " << t;
+    EXPECT_EQ(r.history.emitted[0].pass, "volumes");
+    EXPECT_EQ(r.history.emitted[0].primitives.size(), a.facing > 0.0f ? static_cast<std::size_t>(2 + 2 * silhouettes) : 0u)
+        << "triangle " << t;
+  }
+  EXPECT_GE(checked, 30);
+  EXPECT_GE(with_silhouette, 5);
+  app::ExplainOptions bad;
+  bad.algo = args("sv-zfail");
+  bad.width = kW;
+  bad.height = kH;
+  bad.primitive = static_cast<std::uint32_t>(o.silhouette_candidates);
+  EXPECT_THROW((void)app::explain_pixel(sc, bad), std::invalid_argument);
+}
