@@ -199,6 +199,7 @@ int run_render(const RenderArgs& a) {
   std::optional<app::PassDump> dump;
   if (!a.dump_passes.empty()) {
     dump.emplace(a.dump_passes, fb, app::plot::kDefaultFont);
+    dump->attach(pipeline, ps);
     fo.observer = &*dump;
   }
   app::render_algorithm(pipeline, fb, ps, sc, a.algo, fo, times, stats);

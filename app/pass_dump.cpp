@@ -222,7 +222,7 @@ PassDump::Snapshot PassDump::take(const Framebuffer& fb) {
 }
 
 PassDump::PassDump(std::string dir, const Framebuffer& initial, std::string font)
-    : dir_(std::move(dir)), font_(std::move(font)), before_(take(initial)) {
+    : dir_(std::move(dir)), font_(std::move(font)), before_(take(initial)), frame_(&initial) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("--dump-passes: cannot create the folder '" + dir_ + "': " + ec.message());
@@ -265,7 +265,92 @@ std::string what_of(const std::string& buffer) {
 }
 }  // namespace
 
+void PassDump::attach(Pipeline& p, const shadows::PreparedScene& scene) {
+  pipeline_ = &p;
+  scene_ = &scene;
+  p.set_record(&record_);
+  p.set_observer(this);
+}
+
+void PassDump::detach() {
+  if (!pipeline_) return;
+  pipeline_->set_record(nullptr);
+  pipeline_->set_observer(nullptr);
+  pipeline_ = nullptr;
+}
+
+void PassDump::after_draw(const Framebuffer& fb, const DrawState&, const DrawInfo& d, const DrawStats&) {
+  if (!scene_ || &fb != frame_) return;   // not attached; the shadow map's and other buffers' draws
+  // Volumes and wedges: a caster's triangles with adjacency through a geometry shader, or the
+  // technique's own CPU-built geometry (no object's mesh).
+  bool own = true;
+  for (const auto& o : scene_->objects)
+    if (d.vertices == o.vertices.data() || d.vertices == o.caster_vertices().data()) own = false;
+  const bool gs = d.geometry_shader && d.topology == Topology::TrianglesAdjacency;
+  if (!gs && !own) return;
+  (gs ? wire_gs_ : wire_cpu_) = true;
+  constexpr std::size_t kMaxWire = 400000;   // triangles a pass's picture draws (accumulation: N lights)
+  for (const RecordedPrimitive& pr : record_.post_clip)
+    if (pr.kind == PrimitiveKind::Triangle && pr.vertices.size() == 3 && wire_.size() < kMaxWire)
+      wire_.push_back({pr.vertices[0].position, pr.vertices[1].position, pr.vertices[2].position});
+}
+
+namespace {
+// Lines of `segments` (window coordinates, y up) drawn over `base` (an RGBA8 target's bytes,
+// rows bottom-up), dimmed, in `colour`.
+Rgba8Picture lines_over(const std::vector<std::uint8_t>& base, int w, int h, const std::vector<std::array<glm::vec2, 2>>& segments,
+                        const float colour[4]) {
+  OIIO::ImageBuf buf(OIIO::ImageSpec(w, h, 4, OIIO::TypeDesc::FLOAT));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint8_t* p = &base[(static_cast<std::size_t>(y) * w + x) * 4];
+      const float px[4] = {0.45f * p[0] / 255.0f, 0.45f * p[1] / 255.0f, 0.45f * p[2] / 255.0f, 1.0f};
+      buf.setpixel(x, h - 1 - y, px);
+    }
+  for (const auto& s : segments) {
+    const glm::vec2 a = s[0], b = s[1];
+    if (!(std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(b.x) && std::isfinite(b.y))) continue;
+    const auto clampc = [](float v) { return static_cast<int>(std::clamp(v, -1e6f, 1e6f)); };
+    IBA::render_line(buf, clampc(a.x), h - 1 - clampc(a.y), clampc(b.x), h - 1 - clampc(b.y), OIIO::cspan<float>(colour, 4), true);
+  }
+  Rgba8Picture out;
+  out.width = w;
+  out.height = h;
+  out.rgba.resize(static_cast<std::size_t>(w) * h * 4);
+  std::vector<float> px(4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      buf.getpixel(x, h - 1 - y, px.data(), 4);
+      std::uint8_t* o = &out.rgba[(static_cast<std::size_t>(y) * w + x) * 4];
+      for (int c = 0; c < 3; ++c) o[c] = static_cast<std::uint8_t>(std::lround(std::clamp(px[c], 0.0f, 1.0f) * 255.0f));
+      o[3] = 255;
+    }
+  return out;
+}
+
+glm::vec2 to_window(const glm::vec4& clip, int w, int h) {
+  const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+  return {(ndc.x * 0.5f + 0.5f) * static_cast<float>(w), (ndc.y * 0.5f + 0.5f) * static_cast<float>(h)};
+}
+}  // namespace
+
 void PassDump::after_pass(const std::string& pass, const Framebuffer& fb) {
+  if (!wire_.empty()) {
+    std::vector<std::array<glm::vec2, 2>> seg;
+    seg.reserve(wire_.size() * 3);
+    for (const auto& t : wire_)
+      for (int k = 0; k < 3; ++k) seg.push_back({to_window(t[static_cast<std::size_t>(k)], fb.width(), fb.height()),
+                                                 to_window(t[static_cast<std::size_t>((k + 1) % 3)], fb.width(), fb.height())});
+    const float cyan[4] = {0.0f, 0.85f, 1.0f, 1.0f};
+    const Rgba8Picture p = lines_over(to_rgba8(fb.color(0)), fb.width(), fb.height(), seg, cyan);
+    const std::string f = next_file(pass, "wireframe");
+    write_picture((fs::path(dir_) / f).string(), p);
+    add(pass, "wireframe", f,
+        std::to_string(wire_.size()) + " triangles of " + (wire_gs_ && wire_cpu_ ? "geometry-shader and CPU" : wire_gs_ ? "geometry-shader" : "CPU") +
+            "-extruded geometry after clipping (volumes, wedges), over the colour target dimmed");
+    wire_.clear();
+    wire_gs_ = wire_cpu_ = false;
+  }
   Snapshot now = take(fb);
   const int w = fb.width(), h = fb.height();
   auto changed_color = [&](int i) {
@@ -356,9 +441,36 @@ std::string html_escape(const std::string& s) {
 }  // namespace
 
 std::vector<std::string> PassDump::finish(const Framebuffer& fb, const shadows::TechniqueInfo& t, const std::string& title) {
+  detach();
   const std::string f = next_file("frame", "colour");
   write_opaque((fs::path(dir_) / f).string(), fb.color(0));
   add("frame", "colour", f, "the frame as shown");
+  if (scene_ && t.traits.extrusion) {
+    // Silhouette edges from the light (report 2.3): edges between a light-facing triangle and a
+    // neighbour that is not, by the volume shaders' own test (shadows::adjacency_primitive).
+    const shadows::CameraMatrices cam = shadows::camera_matrices(scene_->camera, fb.width(), fb.height());
+    std::vector<std::array<glm::vec2, 2>> seg;
+    std::size_t edges = 0;
+    for (std::size_t oi = 0; oi < scene_->objects.size(); ++oi) {
+      const auto& o = scene_->objects[oi];
+      for (std::uint32_t tri = 0; tri < o.silhouette_candidates; ++tri) {
+        const shadows::AdjacencyPrimitive a = shadows::adjacency_primitive(*scene_, static_cast<int>(oi), tri);
+        for (int e = 0; e < 3; ++e) {
+          if (!a.silhouette[static_cast<std::size_t>(e)]) continue;
+          const glm::vec4 p0 = cam.view_projection * glm::vec4(a.world[static_cast<std::size_t>(2 * e)], 1.0f);
+          const glm::vec4 p1 = cam.view_projection * glm::vec4(a.world[static_cast<std::size_t>((2 * e + 2) % 6)], 1.0f);
+          ++edges;
+          if (p0.w > 1e-6f && p1.w > 1e-6f) seg.push_back({to_window(p0, fb.width(), fb.height()), to_window(p1, fb.width(), fb.height())});
+        }
+      }
+    }
+    const float red[4] = {1.0f, 0.15f, 0.1f, 1.0f};
+    const Rgba8Picture p = lines_over(to_rgba8(fb.color(0)), fb.width(), fb.height(), seg, red);
+    const std::string sf = next_file("frame", "silhouettes");
+    write_picture((fs::path(dir_) / sf).string(), p);
+    add("frame", "silhouette edges", sf,
+        std::to_string(edges) + " silhouette edges from the light (report 2.3, 4.4: a light-facing triangle beside one that is not), over the frame dimmed");
+  }
 
   std::map<std::string, std::string> what, report;
   for (const shadows::PassInfo& p : t.passes) {

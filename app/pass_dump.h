@@ -13,7 +13,11 @@
 #include <string>
 #include <vector>
 
+#include <array>
+
+#include "pipeline/draw.h"
 #include "pipeline/framebuffer.h"
+#include "pipeline/record.h"
 #include "pipeline/texture.h"
 #include "shadows/frame.h"
 #include "shadows/technique.h"
@@ -28,14 +32,21 @@ struct PassPicture {
   std::string caption;   // what the picture shows, its scale and the report's figure or section
 };
 
-class PassDump : public shadows::PassObserver {
+class PassDump : public shadows::PassObserver, public DrawObserver {
  public:
-  // Pictures go to `dir` (created). `initial` is the frame buffer before the frame (what the
-  // first pass is compared against); `font` labels the colour bars (missing: no labels, with a
+  // Pictures go to `dir` (created). `initial` is the frame buffer the frame renders into, before
+  // the frame (what the first pass is compared against); `font` labels the colour bars (missing: no labels, with a
   // warning in warnings()).
   PassDump(std::string dir, const Framebuffer& initial, std::string font);
 
+  // With the scene: the frame's volume and wedge geometry as wireframes after their passes
+  // (attach() makes this the pipeline's observer with a record of every draw) and the casters'
+  // silhouette edges from the light over the frame (finish()).
+  void attach(Pipeline& p, const shadows::PreparedScene& scene);
+  void detach();
+
   void after_pass(const std::string& pass, const Framebuffer& fb) override;
+  void after_draw(const Framebuffer& fb, const DrawState& st, const DrawInfo& d, const DrawStats& s) override;
   void show_depth(const std::string& pass, const std::string& what, const Texture2D& depth) override;
   void show_buffer(const std::string& pass, const std::string& what, const Framebuffer& fb) override;
 
@@ -58,6 +69,12 @@ class PassDump : public shadows::PassObserver {
 
   std::string dir_, font_;
   Snapshot before_;
+  const Framebuffer* frame_;
+  Pipeline* pipeline_ = nullptr;
+  const shadows::PreparedScene* scene_ = nullptr;
+  DrawRecord record_;
+  std::vector<std::array<glm::vec4, 3>> wire_;   // this pass's extruded triangles (post-clip)
+  bool wire_gs_ = false, wire_cpu_ = false;
   int serial_ = 0;
   std::vector<PassPicture> pictures_;
   std::vector<std::string> files_, warnings_;

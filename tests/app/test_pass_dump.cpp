@@ -251,3 +251,46 @@ TEST(PassDump, RenderCommandWritesTheSheetAndRefusesAFileForAFolder) {
   EXPECT_NE(bad.second.find("not_a_folder"), std::string::npos) << bad.second;
   EXPECT_FALSE(fs::exists(out2));
 }
+
+TEST(PassDump, AttachedToThePipelineItDrawsTheVolumesAndTheSilhouettesWithoutChangingTheFrame) {
+  static const scene::Scene sc = scene::make_default_scene();
+  static const shadows::PreparedScene ps = shadows::prepare(sc);
+  for (const char* algo : {"sv-zfail", "wedges", "pcf"}) {
+    const Rendered plain = render(algo, nullptr, 128, 96);
+    const fs::path dir = fresh_dir(std::string("attached_") + algo);
+    Framebuffer fb = shadows::make_frame_buffer(128, 96);
+    app::PassDump dump(dir.string(), fb, app::plot::kDefaultFont);
+    Pipeline p(PipelineOptions{.threads = 2});
+    dump.attach(p, ps);
+    app::AlgoArgs a;
+    a.algo = algo;
+    a.shadow_res = 256;
+    shadows::FrameOptions fo;
+    fo.width = 128;
+    fo.height = 96;
+    fo.observer = &dump;
+    shadows::PassTimes t;
+    app::FrameStats st;
+    app::TechniqueState state;
+    app::render_algorithm(p, fb, ps, sc, a, fo, t, st, state);
+    (void)dump.finish(fb, *shadows::find_technique(algo), "test");
+    EXPECT_EQ(p.observer(), nullptr) << "finish detaches";
+    EXPECT_TRUE(testing_support::same_bytes(testing_support::FrameBytes::of(plain.fb), testing_support::FrameBytes::of(fb))) << algo;
+    std::set<std::string> wired, kinds;
+    for (const auto& pic : dump.pictures()) {
+      kinds.insert(pic.buffer);
+      if (pic.buffer == "wireframe") wired.insert(pic.pass);
+      EXPECT_TRUE(fs::exists(dir / pic.file)) << pic.file;
+    }
+    if (std::string(algo) == "sv-zfail") {
+      EXPECT_EQ(wired, (std::set<std::string>{"volumes"}));
+      EXPECT_TRUE(kinds.count("silhouette edges"));
+    } else if (std::string(algo) == "wedges") {
+      EXPECT_EQ(wired, (std::set<std::string>{"umbra", "wedges"}));
+      EXPECT_TRUE(kinds.count("silhouette edges"));
+    } else {
+      EXPECT_TRUE(wired.empty()) << "shadow maps extrude nothing";
+      EXPECT_FALSE(kinds.count("silhouette edges"));
+    }
+  }
+}
