@@ -68,6 +68,18 @@ ExplainResult explain_pixel(const scene::Scene& sc, const ExplainOptions& o) {
 
 namespace {
 
+// The primitives of a draw that covered the pixel and left no fragment there: culled,
+// degenerate, behind the clip minimum (as pipeline/history.h words them).
+std::vector<std::string> lost_primitives(const shadows::PixelDraw& d) {
+  std::vector<std::string> lost;
+  std::istringstream why(d.why);
+  for (std::string line; std::getline(why, line);)
+    if (line.find("covers the pixel centre but") != std::string::npos || line.find("degenerate") != std::string::npos ||
+        line.find("clip minimum") != std::string::npos)
+      lost.push_back(line.substr(line.find_first_not_of(' ')));
+  return lost;
+}
+
 std::string fragment_text(const shadows::PixelDraw& d, const RecordedFragment& f, const shadows::PreparedScene& s) {
   std::ostringstream o;
   o << d.describe_primitive(f.primitive_id, s) << ", " << (f.front_facing ? "front" : "back") << " face, depth "
@@ -111,10 +123,13 @@ std::string explain_text(const ExplainResult& r, const ExplainOptions& o) {
         if (h.commands[c].pass == pass.name) out << "  " << h.commands[c].what << "\n";
       if (di == h.draws.size()) break;
       const shadows::PixelDraw& d = h.draws[di];
-      if (d.pass != pass.name || d.fragments.empty()) continue;
+      if (d.pass != pass.name) continue;
+      const std::vector<std::string> lost = lost_primitives(d);
+      if (d.fragments.empty() && lost.empty()) continue;
       out << "  draw " << d.index << " (" << to_string(d.source) << (d.object >= 0 ? " of object " + std::to_string(d.object) : std::string())
           << (d.info.geometry_shader ? ", geometry shader" : "") << "):\n";
       for (const RecordedFragment& f : d.fragments) out << "    " << fragment_text(d, f, r.scene) << "\n";
+      for (const std::string& l : lost) out << "    " << l << "\n";
     }
   }
   if (r.primitive) {
@@ -169,7 +184,9 @@ nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions
     pj["commands"] = commands;
     json draws = json::array();
     for (const shadows::PixelDraw& d : h.draws) {
-      if (d.pass != pass.name || d.fragments.empty()) continue;
+      if (d.pass != pass.name) continue;
+      const std::vector<std::string> lost = lost_primitives(d);
+      if (d.fragments.empty() && lost.empty()) continue;
       json dj;
       dj["draw"] = d.index;
       dj["source"] = to_string(d.source);
@@ -210,6 +227,7 @@ nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions
         frags.push_back(fj);
       }
       dj["fragments"] = frags;
+      dj["no_fragment"] = lost;
       dj["why"] = d.why;
       draws.push_back(dj);
     }

@@ -279,3 +279,28 @@ TEST(Explain, PrimitiveShowsItsAdjacencyItsSilhouetteEdgesAndWhatTheGeometryShad
   bad.primitive = static_cast<std::uint32_t>(o.silhouette_candidates);
   EXPECT_THROW((void)app::explain_pixel(sc, bad), std::invalid_argument);
 }
+
+TEST(Explain, PrimitivesThatCoveredThePixelButLeftNoFragmentAreNamed) {
+  // A pixel on the bunny: its triangles behind the visible one cover the pixel too, and the lit
+  // pass culls them as back faces; the history says so.
+  static const scene::Scene sc = scene::make_default_scene();
+  app::ExplainOptions o;
+  o.algo = args("pcf");
+  o.width = kW;
+  o.height = kH;
+  bool seen = false;
+  for (int x = kW / 2 - 10; x <= kW / 2 + 10 && !seen; x += 5) {
+    o.pixel = {x, kH / 2};
+    const app::ExplainResult r = app::explain_pixel(sc, o);
+    const std::string text = app::explain_text(r, o);
+    if (text.find("covers the pixel centre but was culled (back-facing, cull mode Back)") == std::string::npos) continue;
+    seen = true;
+    const nlohmann::ordered_json j = app::explain_json(r, o);
+    bool in_json = false;
+    for (const auto& p : j["passes"])
+      for (const auto& d : p["draws"])
+        for (const auto& l : d["no_fragment"]) in_json = in_json || l.get<std::string>().find("culled") != std::string::npos;
+    EXPECT_TRUE(in_json);
+  }
+  EXPECT_TRUE(seen) << "no pixel near the frame's centre showed a culled back face of the bunny";
+}
