@@ -59,6 +59,16 @@ std::vector<float> visibility_of(const std::string& algo) {
   return im.pixels;
 }
 
+app::ExplainOptions options(const std::string& algo, glm::ivec2 pixel = {kW / 2, kH / 2}) {
+  app::ExplainOptions o;
+  o.algo = args(algo);
+  o.width = kW;
+  o.height = kH;
+  o.threads = 2;
+  o.pixel = pixel;
+  return o;
+}
+
 struct Pixels {
   glm::ivec2 lit{-1}, umbra{-1}, penumbra{-1};
 };
@@ -89,12 +99,7 @@ TEST(Explain, EveryAccountAddsUpToTheVisibilityBufferAtLitUmbraAndPenumbraPixels
   for (const std::string& algo : app::algorithm_names()) {
     const std::vector<float> exr = visibility_of(algo);
     for (const auto& [what, pixel] : {std::pair{"lit", px.lit}, std::pair{"umbra", px.umbra}, std::pair{"penumbra", px.penumbra}}) {
-      app::ExplainOptions o;
-      o.algo = args(algo);
-      o.width = kW;
-      o.height = kH;
-      o.threads = 2;
-      o.pixel = pixel;
+      app::ExplainOptions o = options(algo, pixel);
       const app::ExplainResult r = app::explain_pixel(sc, o);
       const float want = exr[static_cast<std::size_t>(pixel.y) * kW + pixel.x];
       const std::string where = algo + " at the " + what + " pixel " + std::to_string(pixel.x) + "," + std::to_string(pixel.y);
@@ -119,11 +124,7 @@ TEST(Explain, TheTechniquesReasonInTheirOwnTerms) {
   static const scene::Scene sc = scene::make_default_scene();
   const Pixels px = choose_pixels();
   auto run = [&](const std::string& algo, glm::ivec2 pixel) {
-    app::ExplainOptions o;
-    o.algo = args(algo);
-    o.width = kW;
-    o.height = kH;
-    o.pixel = pixel;
+    app::ExplainOptions o = options(algo, pixel);
     return app::explain_pixel(sc, o);
   };
   auto value = [](const app::ExplainResult& r, const std::string& key) {
@@ -172,11 +173,7 @@ TEST(Explain, TheTechniquesReasonInTheirOwnTerms) {
 
 TEST(Explain, BadPixelsAreRefusedAndAnEmptyPixelIsSaidSo) {
   static const scene::Scene sc = scene::make_default_scene();
-  app::ExplainOptions o;
-  o.algo = args("pcf");
-  o.width = kW;
-  o.height = kH;
-  o.pixel = {kW, 3};
+  app::ExplainOptions o = options("pcf", {kW, 3});
   try {
     (void)app::explain_pixel(sc, o);
     FAIL() << "a pixel outside the image was explained";
@@ -237,11 +234,7 @@ TEST(Explain, PrimitiveShowsItsAdjacencyItsSilhouetteEdgesAndWhatTheGeometryShad
   ASSERT_EQ(found, 5);
   int checked = 0, with_silhouette = 0;
   for (const std::uint32_t t : tris) {
-    app::ExplainOptions opt;
-    opt.algo = args("sv-zfail");
-    opt.width = kW;
-    opt.height = kH;
-    opt.pixel = {kW / 2, kH / 2};
+    app::ExplainOptions opt = options("sv-zfail", {kW / 2, kH / 2});
     opt.primitive = t;
     const app::ExplainResult r = app::explain_pixel(sc, opt);
     ASSERT_TRUE(r.primitive);
@@ -272,10 +265,7 @@ TEST(Explain, PrimitiveShowsItsAdjacencyItsSilhouetteEdgesAndWhatTheGeometryShad
   }
   EXPECT_GE(checked, 30);
   EXPECT_GE(with_silhouette, 5);
-  app::ExplainOptions bad;
-  bad.algo = args("sv-zfail");
-  bad.width = kW;
-  bad.height = kH;
+  app::ExplainOptions bad = options("sv-zfail");
   bad.primitive = static_cast<std::uint32_t>(o.silhouette_candidates);
   EXPECT_THROW((void)app::explain_pixel(sc, bad), std::invalid_argument);
 }
@@ -284,10 +274,7 @@ TEST(Explain, PrimitivesThatCoveredThePixelButLeftNoFragmentAreNamed) {
   // A pixel on the bunny: its triangles behind the visible one cover the pixel too, and the lit
   // pass culls them as back faces; the history says so.
   static const scene::Scene sc = scene::make_default_scene();
-  app::ExplainOptions o;
-  o.algo = args("pcf");
-  o.width = kW;
-  o.height = kH;
+  app::ExplainOptions o = options("pcf");
   bool seen = false;
   for (int x = kW / 2 - 10; x <= kW / 2 + 10 && !seen; x += 5) {
     o.pixel = {x, kH / 2};
