@@ -558,6 +558,10 @@ struct FragmentStage {
   const DrawRecord* watch_rec; // non-null when one pixel is watched
   glm::ivec2 watch{-1, -1};
   std::vector<RecordedFragment>* watched = nullptr;
+  // The watched pixel's fragment being recorded. A member, not a local: RecordedFragment holds
+  // vectors and a few hundred bytes that a local would construct and destroy for every fragment
+  // and quad of every draw (sv-zfail and wedges frames were 6 to 8 % slower with a local).
+  RecordedFragment watch_rf;
   DrawStats* stats;
   HizContext* hiz = nullptr;   // non-null when hierarchical depth may skip blocks of this draw
   // Per output t: the target it writes, or null (t >= targets, no attachment t, or its colour
@@ -627,8 +631,14 @@ struct FragmentStage {
                      const Quad<V>* quad, [[maybe_unused]] const glm::vec3& bary) {
     ++stats->fragments;
     constexpr bool watching = kWatch;
-    RecordedFragment rf;
-    if (watching) { rf.pixel = {x, y}; rf.primitive_id = prim; rf.barycentric = bary; rf.front_facing = front; }
+    RecordedFragment& rf = watch_rf;
+    if (watching) {
+      rf = RecordedFragment{};
+      rf.pixel = {x, y};
+      rf.primitive_id = prim;
+      rf.barycentric = bary;
+      rf.front_facing = front;
+    }
     auto finish = [&] { if (watching) watched->push_back(rf); };
     if (!finalize_depth(z, *st)) { ++stats->values_sanitized; return; }
     if (early) {
@@ -710,27 +720,38 @@ struct FragmentStage {
   PENUMBRA_HOT_INLINE void quad_lanes(int qx, int qy, unsigned mask, const QuadInputs<V>& q, float z[4], const float iw[4],
                                       bool front, std::uint32_t prim, const glm::vec3 bary[4]) {
     const bool watch_here = watched && watch.x - qx >= 0 && watch.x - qx <= 1 && watch.y - qy >= 0 && watch.y - qy <= 1;
-    const int watch_lane = watch_here ? (watch.x - qx) | (watch.y - qy) << 1 : -1;
-    RecordedFragment rf;
+    if (watch_here) [[unlikely]]
+      quad_lanes_impl<true>(qx, qy, mask, q, z, iw, front, prim, bary);
+    else
+      quad_lanes_impl<false>(qx, qy, mask, q, z, iw, front, prim, bary);
+  }
+  // kWatch: the quad holds the recorded pixel; a template parameter, as for fragment_impl, so
+  // the common path carries no recording code.
+  template <bool kWatch>
+  PENUMBRA_HOT_INLINE void quad_lanes_impl(int qx, int qy, unsigned mask, const QuadInputs<V>& q, float z[4], const float iw[4],
+                                           bool front, std::uint32_t prim, const glm::vec3 bary[4]) {
+    const int watch_lane = kWatch ? (watch.x - qx) | (watch.y - qy) << 1 : -1;
+    const auto watched_lane = [&](int l) { return kWatch && l == watch_lane; };
+    RecordedFragment& rf = watch_rf;
     auto watch_begin = [&](int l) {
-      if (l != watch_lane) return;
+      if (!watched_lane(l)) return;
       rf = RecordedFragment{};
       rf.pixel = {qx + (l & 1), qy + (l >> 1)};
       rf.primitive_id = prim;
       rf.barycentric = bary[l];
       rf.front_facing = front;
     };
-    auto watch_finish = [&](int l) { if (l == watch_lane) watched->push_back(rf); };
+    auto watch_finish = [&](int l) { if (watched_lane(l)) watched->push_back(rf); };
     unsigned active = 0;
     for (int l = 0; l < 4; ++l) {
       if (!(mask >> l & 1)) continue;
       ++stats->fragments;
-      if (watch_here) [[unlikely]] watch_begin(l);
+      if constexpr (kWatch) watch_begin(l);
       if (!finalize_depth(z[l], *st)) { ++stats->values_sanitized; continue; }
       if (early) {
-        if (l == watch_lane) watch_before_test(rf, qx + (l & 1), qy + (l >> 1));
+        if (watched_lane(l)) watch_before_test(rf, qx + (l & 1), qy + (l >> 1));
         const TestOutcome o = depth_stencil_test(*fb, *st, qx + (l & 1), qy + (l >> 1), z[l], front);
-        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, qx + (l & 1), qy + (l >> 1)); }
+        if (watched_lane(l)) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, qx + (l & 1), qy + (l >> 1)); }
         if (o != TestOutcome::Pass) {
           ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
           watch_finish(l);
@@ -738,7 +759,7 @@ struct FragmentStage {
         }
         if constexpr (kOutputs == 0) {
           ++stats->fragments_passed;
-          if (l == watch_lane) rf.written = true;
+          if (watched_lane(l)) rf.written = true;
           watch_finish(l);
           continue;
         }
@@ -792,7 +813,7 @@ struct FragmentStage {
     for (int l = 0; l < 4; ++l) {
       if (!(active >> l & 1)) continue;
       const int x = qx + (l & 1), y = qy + (l >> 1);
-      if (l == watch_lane) [[unlikely]] {
+      if (watched_lane(l)) {
         rf.shaded = true;
         rf.color = color[l][0];
         for (int t = 0; t < kOutputs; ++t) rf.outputs[static_cast<std::size_t>(t)] = color[l][static_cast<std::size_t>(t)];
@@ -801,9 +822,9 @@ struct FragmentStage {
           for (int k = 0; k < VaryingLayout<V>::floats; ++k) rf.quad_inputs.push_back(q.f[k][m]);
       }
       if (!early) {
-        if (l == watch_lane) watch_before_test(rf, x, y);
+        if (watched_lane(l)) watch_before_test(rf, x, y);
         const TestOutcome o = depth_stencil_test(*fb, *st, x, y, z[l], front);
-        if (l == watch_lane) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, x, y); }
+        if (watched_lane(l)) { rf.depth = z[l]; rf.outcome = o; watch_after_test(rf, x, y); }
         if (o != TestOutcome::Pass) {
           ++(o == TestOutcome::StencilFail ? stats->stencil_failed : stats->depth_failed);
           watch_finish(l);
@@ -811,9 +832,9 @@ struct FragmentStage {
         }
       }
       ++stats->fragments_passed;
-      if (l == watch_lane) watch_targets(rf.target_before, x, y);
+      if (watched_lane(l)) watch_targets(rf.target_before, x, y);
       write_colors(std::make_integer_sequence<int, kOutputs>{}, x, y, color[l]);
-      if (l == watch_lane) { rf.written = true; watch_targets(rf.target_after, x, y); }
+      if (watched_lane(l)) { rf.written = true; watch_targets(rf.target_after, x, y); }
       watch_finish(l);
     }
   }

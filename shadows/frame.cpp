@@ -207,7 +207,7 @@ class UnshadowedTechnique final : public TechniqueWith<NoSettings> {
 }  // namespace
 
 TechniqueInfo unshadowed_technique() {
-  return describe<UnshadowedTechnique>("none", "no shadows: one Lambert-lit pass", {}, {{"lit", "clear, then the lit pass with depth test"}});
+  return describe<UnshadowedTechnique>("none", "no shadows: one Lambert-lit pass", {}, {{"lit", "clear, then the lit pass with depth test", ""}});
 }
 
 }  // namespace penumbra::shadows
