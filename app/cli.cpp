@@ -35,6 +35,8 @@
 #include "scene/prepare.h"
 #include "scene/scene.h"
 #include "shadows/frame.h"
+#include "shadows/shadow_map.h"
+#include "shadows/ground_truth.h"
 
 using namespace penumbra;
 
@@ -67,6 +69,8 @@ struct RenderArgs {
   std::string out = "out/render.png";
   app::AlgoArgs algo;
   std::string visibility;   // R32F EXR of the visibility term
+  std::string truth_visibility;   // R32F EXR of the ray-traced truth's visibility for the frame
+  int truth_samples = shadows::kDefaultGroundTruthSamples;
   std::string stencil;      // the stencil buffer as a picture
   std::string dump_passes;  // a folder: every pass's pictures and index.html (app/pass_dump.h)
   bool stats = false;
@@ -121,6 +125,8 @@ struct ExplainArgs {
   app::AlgoArgs algo;
   std::optional<std::uint32_t> primitive;
   int object = -1;
+  bool truth = false;
+  int truth_samples = shadows::kDefaultGroundTruthSamples;
 };
 
 // `penumbra explain` (app/explain_command.h).
@@ -178,6 +184,8 @@ int run_explain(const ExplainArgs& a) {
   o.pixel = app::parse_pixel(a.pixel);
   o.primitive = a.primitive;
   o.object = a.object;
+  o.truth = a.truth;
+  o.truth_samples = a.truth_samples;
   const scene::Scene sc = load(a.scene);
   const app::ExplainResult res = app::explain_pixel(sc, o);
   if (a.format == "json") std::printf("%s\n", app::explain_json(res, o).dump().c_str());
@@ -214,6 +222,16 @@ int run_render(const RenderArgs& a) {
                  files.back().c_str());
   }
   if (!a.visibility.empty()) write_exr(a.visibility, fb.color(1));
+  if (!a.truth_visibility.empty()) {
+    // The truth traced from this frame's depth buffer, as `bench --truth` compares it.
+    const shadows::GroundTruth gt(ps);
+    const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
+    const shadows::CameraMatrices cam = app::technique_camera(a.algo.algo, ps.camera, r.width, r.height);
+    shadows::TraceOptions to;
+    to.threads = pipeline.threads();
+    const shadows::VisibilityImage v = gt.visibility(fb, cam, light, a.truth_samples, a.algo.get_as<std::uint32_t>("--seed"), to);
+    write_exr(a.truth_visibility, v.visibility.data(), v.width, v.height, 1);
+  }
   if (!a.stencil.empty()) shadows::write_stencil_png(a.stencil, fb);
   if (a.stats) {
     std::printf("%s\n", app::stats_json(a.algo.algo, times, stats).c_str());
@@ -480,6 +498,12 @@ int penumbra::app::run_cli(int argc, char** argv) {
   render->add_option("--out", ra.out, "Output PNG path")->capture_default_str();
   app::add_algo_options(render, ra.algo);
   render->add_option("--visibility", ra.visibility, "Also write the visibility term as an R32F EXR");
+  render->add_option("--truth-visibility", ra.truth_visibility,
+                     "Also write the ray-traced truth's visibility (Embree, traced from this frame's depth buffer) as an R32F EXR")
+      ->type_name("PATH");
+  render->add_option("--truth-samples", ra.truth_samples, "Ground-truth rays per pixel (--truth-visibility)")
+      ->check(CLI::Range(1, shadows::kMaxSamples))
+      ->capture_default_str();
   render->add_option("--stencil", ra.stencil, "Also write the stencil buffer as a PNG (green 0, red non-zero)");
   render->add_option("--dump-passes", ra.dump_passes,
                      "Also write, after each pass, pictures of the buffers it changed (depth, stencil counts, visibility, "
@@ -556,6 +580,12 @@ int penumbra::app::run_cli(int argc, char** argv) {
                       "Also show the geometry stage of this input triangle of a caster's triangles with adjacency: its six "
                       "vertices, its and its neighbours' facing, the silhouette edges and what the geometry shader emitted");
   explain->add_option("--object", ea.object, "The object of --primitive (default: the first shadow caster)")->check(CLI::NonNegativeNumber);
+  explain->add_flag("--truth", ea.truth,
+                    "Also trace the ray-traced truth at the pixel (Embree, from this frame's depth buffer): each ray to the "
+                    "light, lit or blocked and by which triangle, samples lit of samples");
+  explain->add_option("--truth-samples", ea.truth_samples, "Ground-truth rays (--truth)")
+      ->check(CLI::Range(1, shadows::kMaxSamples))
+      ->capture_default_str();
   app::add_algo_options(explain, ea.algo);
 
   InfoArgs ia;

@@ -1,11 +1,15 @@
 // `penumbra explain` (app/explain_command.h).
 #include "app/explain_command.h"
 
+#include <algorithm>
 #include <charconv>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "app/bench_command.h"
 #include "shadows/frame.h"
+#include "shadows/shadow_map.h"
 #include "shadows/technique.h"
 
 namespace penumbra::app {
@@ -63,6 +67,15 @@ ExplainResult explain_pixel(const scene::Scene& sc, const ExplainOptions& o) {
   r.visibility = fb.has_color(1) ? fb.color(1).load(px.x, px.y).x : 1.0f;
   for (const auto& d : r.history.draws)
     if (!d.fragments.empty()) r.reached = true;
+  if (o.truth) {
+    const shadows::GroundTruth gt(r.scene);
+    const shadows::AreaLight light = shadows::area_light_from(r.scene.light, shadows::caster_bounds(r.scene).centre());
+    const shadows::CameraMatrices cam = technique_camera(o.algo.algo, r.scene.camera, o.width, o.height);
+    shadows::TraceOptions to;
+    to.threads = o.threads;
+    r.truth = gt.trace_pixel(fb.depth_data().data(), o.width, o.height, px.x, px.y, cam, light, o.truth_samples,
+                             o.algo.get_as<std::uint32_t>("--seed"), to);
+  }
   return r;
 }
 
@@ -103,6 +116,48 @@ std::string fragment_text(const shadows::PixelDraw& d, const RecordedFragment& f
     o << ", output 1 " << shadows::vec_text(f.outputs[1]);
   }
   return o.str();
+}
+
+// The truth's blocked rays grouped by occluder, most rays first (ties: object, then triangle).
+struct Occluder {
+  int object;
+  std::uint32_t triangle;
+  int rays;
+};
+std::vector<Occluder> occluders(const shadows::PixelTruth& t) {
+  std::map<std::pair<int, std::uint32_t>, int> n;
+  for (const auto& r : t.rays)
+    if (!r.lit) ++n[{r.object, r.triangle}];
+  std::vector<Occluder> v;
+  for (const auto& [k, c] : n) v.push_back({k.first, k.second, c});
+  std::stable_sort(v.begin(), v.end(), [](const Occluder& a, const Occluder& b) { return a.rays > b.rays; });
+  return v;
+}
+
+std::string object_text(const shadows::PreparedScene& s, int object) {
+  if (object < 0 || static_cast<std::size_t>(object) >= s.objects.size()) return "an occluder the nearest-hit query did not find";
+  return "object " + std::to_string(object) + (s.objects[static_cast<std::size_t>(object)].casts_shadow ? "" : " (not a caster)");
+}
+
+std::string truth_text(const shadows::PixelTruth& t, const shadows::PreparedScene& s) {
+  std::ostringstream out;
+  out << "ray-traced truth (Embree, from this frame's depth buffer):\n";
+  if (!t.surface) {
+    out << "  no surface at this pixel (depth 1, or beyond an infinite far plane): visibility 1, no rays\n";
+    return out.str();
+  }
+  out << "  surface point " << shadows::vec_text(glm::vec4(glm::vec3(t.point), 1.0f)) << ", rays start "
+      << shadows::float_text(static_cast<float>(t.offset)) << " off it "
+      << (t.have_normal ? "along the camera-facing normal " : "towards the camera (no normal found) ")
+      << shadows::vec_text(glm::vec4(glm::vec3(t.offset_dir), 0.0f)) << "\n";
+  out << "  " << t.samples << " rays to stratified emitter points"
+      << (t.rotation != glm::vec2(0.0f) ? ", rotated by " + shadows::float_text(t.rotation.x) + "," + shadows::float_text(t.rotation.y) : std::string())
+      << (t.receives_light ? "" : "; the surface faces away from the whole light") << "\n";
+  for (const Occluder& o : occluders(t))
+    out << "  " << o.rays << " blocked by " << object_text(s, o.object)
+        << (o.object >= 0 ? " triangle " + std::to_string(o.triangle) : std::string()) << "\n";
+  out << "  " << t.lit << " of " << t.samples << " rays lit = " << shadows::float_text(t.visibility) << "\n";
+  return out.str();
 }
 
 }  // namespace
@@ -158,6 +213,8 @@ std::string explain_text(const ExplainResult& r, const ExplainOptions& o) {
   out << "visibility buffer: " << shadows::float_text(r.visibility)
       << (r.visibility == r.account.visibility ? " (the account adds up)" : " (the account says " + shadows::float_text(r.account.visibility) + ")")
       << "\n";
+  if (r.truth)
+    out << "\n" << truth_text(*r.truth, r.scene) << "error against the truth: " << shadows::float_text(r.visibility - r.truth->visibility) << "\n";
   return out.str();
 }
 
@@ -271,6 +328,40 @@ nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions
   acc["visibility"] = r.account.visibility;
   for (const auto& [k, v] : r.account.values) acc[k] = v;
   j["account"] = acc;
+  if (r.truth) {
+    const shadows::PixelTruth& t = *r.truth;
+    json tj;
+    tj["visibility"] = t.visibility;
+    tj["surface"] = t.surface;
+    tj["samples"] = t.samples;
+    tj["lit"] = t.lit;
+    if (t.surface) {
+      tj["point"] = json::array({t.point.x, t.point.y, t.point.z});
+      tj["origin"] = json::array({t.origin.x, t.origin.y, t.origin.z});
+      tj["offset"] = t.offset;
+      tj["offset_dir"] = json::array({t.offset_dir.x, t.offset_dir.y, t.offset_dir.z});
+      tj["normal_found"] = t.have_normal;
+      tj["receives_light"] = t.receives_light;
+      tj["rotation"] = json::array({t.rotation.x, t.rotation.y});
+      json occ = json::array();
+      for (const Occluder& o : occluders(t)) occ.push_back({{"object", o.object}, {"triangle", o.triangle}, {"rays", o.rays}});
+      tj["occluders"] = occ;
+      json rays = json::array();
+      for (const auto& ray : t.rays) {
+        json rj;
+        rj["u"] = json::array({ray.u.x, ray.u.y});
+        rj["target"] = json::array({ray.target.x, ray.target.y, ray.target.z});
+        rj["lit"] = ray.lit;
+        if (!ray.lit) {
+          rj["object"] = ray.object;
+          rj["triangle"] = ray.triangle;
+        }
+        rays.push_back(rj);
+      }
+      tj["rays"] = rays;
+    }
+    j["truth"] = tj;
+  }
   return j;
 }
 

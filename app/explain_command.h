@@ -2,7 +2,8 @@
 // history across the technique's passes (every draw that reached it, each fragment's tests,
 // stencil before and after, blending from what to what, the shader's outputs, and for the
 // primitives that left no fragment why: clipped, culled, degenerate, not covering), then the
-// technique's own account ending in the visibility the frame's visibility buffer holds there.
+// technique's own account ending in the visibility the frame's visibility buffer holds there;
+// with --truth, the ray-traced truth's rays at the pixel, samples lit of samples.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include "app/render_algo.h"
 #include "scene/scene.h"
 #include "shadows/explain.h"
+#include "shadows/ground_truth.h"
 
 namespace penumbra::app {
 
@@ -27,6 +29,10 @@ struct ExplainOptions {
   // triangles with adjacency (K: the first caster when -1).
   std::optional<std::uint32_t> primitive;
   int object = -1;
+  // --truth [--truth-samples N]: also the ray-traced truth at the pixel, traced from the
+  // frame's depth buffer as `bench --truth` and `render --truth-visibility` trace it.
+  bool truth = false;
+  int truth_samples = shadows::kDefaultGroundTruthSamples;
 };
 
 struct ExplainResult {
@@ -38,6 +44,7 @@ struct ExplainResult {
   std::string technique_summary;
   std::vector<shadows::PassInfo> passes;
   std::optional<shadows::AdjacencyPrimitive> primitive;
+  std::optional<shadows::PixelTruth> truth;
 };
 
 // Parses "X,Y" (whole numbers); throws std::invalid_argument naming the value.

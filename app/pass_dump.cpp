@@ -201,6 +201,50 @@ Rgba8Picture visibility_picture(const float* v, int width, int height, const std
   return c.bytes();
 }
 
+namespace {
+// "black 0 to max; F fragments over P pixels (mean per covered pixel)" of n counts.
+std::string overdraw_range(const std::uint32_t* count, std::size_t n) {
+  std::uint32_t hi = 0;
+  std::uint64_t total = 0, covered = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    hi = std::max(hi, count[i]);
+    total += count[i];
+    covered += count[i] ? 1 : 0;
+  }
+  char mean[32];
+  std::snprintf(mean, sizeof mean, "%.2f", covered ? static_cast<double>(total) / static_cast<double>(covered) : 0.0);
+  return "black 0 to " + std::to_string(hi) + "; " + std::to_string(total) + " fragments over " + std::to_string(covered) +
+         " pixels (" + mean + " per covered pixel)";
+}
+}  // namespace
+
+Rgba8Picture overdraw_picture(const std::uint32_t* count, int width, int height, const std::string& font, std::string* range) {
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  std::uint32_t hi = 0;
+  for (std::size_t i = 0; i < n; ++i) hi = std::max(hi, count[i]);
+  OIIO::ImageBuf t(OIIO::ImageSpec(width, height, 1, OIIO::TypeDesc::FLOAT));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const float v = hi ? static_cast<float>(count[static_cast<std::size_t>(y) * width + x]) / static_cast<float>(hi) : 0.0f;
+      t.setpixel(x, height - 1 - y, &v, 1);
+    }
+  const OIIO::ImageBuf mapped = IBA::color_map(t, 0, "inferno");
+  Canvas c(width, height, true);
+  std::vector<float> px(3);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      if (count[static_cast<std::size_t>(y) * width + x] == 0) {
+        c.set(x, y, 0, 0, 0);
+        continue;
+      }
+      mapped.getpixel(x, height - 1 - y, px.data(), 3);
+      c.set(x, y, srgb_encode(px[0]), srgb_encode(px[1]), srgb_encode(px[2]));
+    }
+  colour_bar(c, "inferno", "0", std::to_string(hi), font);
+  if (range) *range = overdraw_range(count, n);
+  return c.bytes();
+}
+
 PassDump::Snapshot PassDump::take(const Framebuffer& fb) {
   Snapshot s;
   for (int i = 0; i < kMaxColorTargets; ++i) {
@@ -279,7 +323,68 @@ void PassDump::detach() {
   pipeline_ = nullptr;
 }
 
-void PassDump::after_draw(const Framebuffer& fb, const DrawState&, const DrawInfo& d, const DrawStats&) {
+void PassDump::count_overdraw(const Framebuffer& fb, const DrawStats& s) {
+  auto it = std::find_if(overdraw_.begin(), overdraw_.end(), [&](const Overdraw& o) { return o.fb == &fb; });
+  if (it == overdraw_.end() || it->width != fb.width() || it->height != fb.height()) {
+    if (it != overdraw_.end()) overdraw_.erase(it);
+    Overdraw o;
+    o.fb = &fb;
+    o.width = fb.width();
+    o.height = fb.height();
+    o.count.assign(static_cast<std::size_t>(o.width) * o.height, 0);
+    overdraw_.push_back(std::move(o));
+    it = std::prev(overdraw_.end());
+  }
+  ++it->draws;
+  it->fragments += s.fragments;
+  if (s.fragment_work_skipped) return;   // the draw could write nothing: no fragment ran
+  for (const TriangleSetup& t : record_.rasterized)
+    for (int y = std::max(t.y0, 0); y <= std::min(t.y1, it->height - 1); ++y) {
+      int x0 = 0, x1 = -1;
+      if (!covered_span(t, y, x0, x1)) continue;
+      x0 = std::max(x0, 0);
+      x1 = std::min(x1, it->width - 1);
+      std::uint32_t* row = &it->count[static_cast<std::size_t>(y) * it->width];
+      for (int x = x0; x <= x1; ++x) ++row[x];
+    }
+}
+
+void PassDump::picture_overdraw(const std::string& pass) {
+  for (Overdraw& o : overdraw_) {
+    std::uint64_t counted = 0;
+    for (std::uint32_t c : o.count) counted += c;
+    if (counted == 0 && o.fragments == 0) continue;
+    if (counted != o.fragments)
+      warnings_.push_back("overdraw of pass " + pass + ": " + std::to_string(counted) + " fragments counted from the triangles, " +
+                          std::to_string(o.fragments) + " in the draws' statistics");
+    // The frame at its size, as its other pictures; the technique's own buffer (a shadow map)
+    // larger than kMaxPicture a side shows each k x k block's largest count.
+    const bool frame = o.fb == frame_;
+    const int k = frame ? 1 : std::max(1, (std::max(o.width, o.height) + kMaxPicture - 1) / kMaxPicture);
+    const int sw = (o.width + k - 1) / k, sh = (o.height + k - 1) / k;
+    std::vector<std::uint32_t> shown(static_cast<std::size_t>(sw) * sh, 0);
+    for (int y = 0; y < o.height; ++y)
+      for (int x = 0; x < o.width; ++x) {
+        std::uint32_t& m = shown[static_cast<std::size_t>(y / k) * sw + x / k];
+        m = std::max(m, o.count[static_cast<std::size_t>(y) * o.width + x]);
+      }
+    std::string range;
+    const Rgba8Picture p = overdraw_picture(shown.data(), sw, sh, font_, &range);
+    const std::string buffer = frame ? "overdraw" : "overdraw " + std::to_string(o.width) + "x" + std::to_string(o.height);
+    const std::string f = next_file(pass, frame ? "overdraw" : "overdraw_own");
+    write_picture((fs::path(dir_) / f).string(), p);
+    std::string caption = "overdraw: triangle fragments the rasterizer generated per pixel (before the depth and stencil tests) in " +
+                          std::to_string(o.draws) + " draw" + (o.draws == 1 ? "" : "s") +
+                          (frame ? " into the frame" : " into the technique's own " + std::to_string(o.width) + "x" + std::to_string(o.height) + " buffer");
+    // The figures are the buffer's; a reduced picture shows each block's largest count.
+    if (k > 1) range = overdraw_range(o.count.data(), o.count.size()) + ", each " + std::to_string(k) + "x" + std::to_string(k) + " block's largest shown";
+    add(pass, buffer, f, caption + "; " + range);
+  }
+  overdraw_.clear();
+}
+
+void PassDump::after_draw(const Framebuffer& fb, const DrawState&, const DrawInfo& d, const DrawStats& s) {
+  if (pipeline_) count_overdraw(fb, s);
   if (!scene_ || &fb != frame_) return;   // not attached; the shadow map's and other buffers' draws
   // Volumes and wedges: a caster's triangles with adjacency through a geometry shader, or the
   // technique's own CPU-built geometry (no object's mesh).
@@ -335,6 +440,7 @@ glm::vec2 to_window(const glm::vec4& clip, int w, int h) {
 }  // namespace
 
 void PassDump::after_pass(const std::string& pass, const Framebuffer& fb) {
+  picture_overdraw(pass);
   if (!wire_.empty()) {
     std::vector<std::array<glm::vec2, 2>> seg;
     seg.reserve(wire_.size() * 3);

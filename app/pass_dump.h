@@ -4,6 +4,12 @@
 // map), then the frame as shown, and DIR/index.html, a contact sheet captioned with each pass's
 // name, what it does (the registry's PassInfo) and the report's section or figure.
 //
+// Overdraw: after each pass, a heat map per buffer its draws rasterized into (the frame's, and
+// the technique's own such as the shadow map): how many triangle fragments the rasterizer
+// generated at each pixel, before any depth or stencil test (the triangles the draws set up,
+// walked by the pipeline's own coverage rule). Its total equals the draws' DrawStats::fragments;
+// a difference is reported in warnings().
+//
 // A buffer is pictured after a pass when its bytes differ from what they were before it, so a
 // picture shows what that pass wrote. The observer only reads the buffers: a frame rendered with
 // it has the same bytes as one without.
@@ -67,7 +73,18 @@ class PassDump : public shadows::PassObserver, public DrawObserver {
   std::string next_file(const std::string& pass, const std::string& buffer);
   void add(const std::string& pass, const std::string& buffer, const std::string& file, const std::string& caption);
 
+  struct Overdraw {
+    const Framebuffer* fb = nullptr;
+    int width = 0, height = 0;
+    std::vector<std::uint32_t> count;   // rows bottom-up
+    std::uint64_t fragments = 0;        // the draws' DrawStats::fragments
+    int draws = 0;
+  };
+  void count_overdraw(const Framebuffer& fb, const DrawStats& s);
+  void picture_overdraw(const std::string& pass);
+
   std::string dir_, font_;
+  std::vector<Overdraw> overdraw_;   // this pass's, in the order the buffers were first drawn
   Snapshot before_;
   const Framebuffer* frame_;
   Pipeline* pipeline_ = nullptr;
@@ -93,6 +110,9 @@ Rgba8Picture depth_picture(const float* depth, int width, int height, const std:
 // Stencil counts, rows bottom-up: 0 green (lit), k = 1..127 red graded by k / max, wrapped
 // counts (128..255, a z-pass count below zero) blue; `range` gets "0 to max".
 Rgba8Picture stencil_picture(const std::uint8_t* stencil, int width, int height, std::string* range = nullptr);
+// Overdraw counts (one per pixel, rows bottom-up): 0 black, 1..max OpenImageIO's "inferno" by
+// count / max, with a bar labelled 0 and max; `range` gets the figures for a caption.
+Rgba8Picture overdraw_picture(const std::uint32_t* count, int width, int height, const std::string& font, std::string* range = nullptr);
 // A visibility buffer (one float per pixel, rows bottom-up): grey clamp(v, 0, 1); v below 0
 // blue, above 1 orange (a sum of wedge coverages outside the valid range), NaN magenta.
 Rgba8Picture visibility_picture(const float* v, int width, int height, const std::string& font, std::string* range = nullptr);

@@ -453,6 +453,7 @@ void emit_triangle(const DrawContext& ctx, const V& a, const V& b, const V& c, i
     }
     t.primitive_id = prim_id;
     ++out.stats.primitives_rasterized;
+    if (rec) rec->rasterized.push_back(t.s);
     out.triangles.push_back(t);
   };
   if (!poly.clipped) {

@@ -72,6 +72,39 @@ SetupResult setup_triangle(const WindowVertex w[3], std::int64_t facing_area2, c
 // Pixel centre of pixel (x, y) in fixed point.
 inline std::int64_t centre_fixed(int p) { return static_cast<std::int64_t>(p) * kSubPixelScale + kHalfPixel; }
 
+// Whether the triangle covers pixel (x, y): inside its bounds and E_i + bias_i >= 0 at the
+// pixel centre for every edge (the top-left rule), the test every triangle walk makes.
+inline bool covers(const TriangleSetup& t, int x, int y) {
+  if (x < t.x0 || x > t.x1 || y < t.y0 || y > t.y1) return false;
+  const std::int64_t px = centre_fixed(x), py = centre_fixed(y);
+  for (int k = 0; k < 3; ++k)
+    if (t.edge(k, px, py) + t.bias[k] < 0) return false;
+  return true;
+}
+
+// The pixels of row y the triangle covers, x0 <= x <= x1 (false: none): the same pixels as
+// covers(), from each edge's inequality solved for x in exact integer arithmetic.
+inline bool covered_span(const TriangleSetup& t, int y, int& x0, int& x1) {
+  if (y < t.y0 || y > t.y1) return false;
+  std::int64_t lo = t.x0, hi = t.x1;
+  const std::int64_t py = centre_fixed(y);
+  auto floor_div = [](std::int64_t n, std::int64_t d) {   // d > 0
+    return n >= 0 ? n / d : -((-n + d - 1) / d);
+  };
+  for (int k = 0; k < 3; ++k) {
+    // a (256 x + 128) + b py + c + bias >= 0  <=>  256 a x >= r.
+    const std::int64_t r = -(t.a[k] * kHalfPixel + t.b[k] * py + t.c[k] + t.bias[k]);
+    const std::int64_t d = t.a[k] * kSubPixelScale;
+    if (d > 0) lo = std::max(lo, -floor_div(-r, d));      // x >= ceil(r / d)
+    else if (d < 0) hi = std::min(hi, floor_div(-r, -d));  // x <= floor(r / d), d < 0
+    else if (r > 0) return false;
+  }
+  if (lo > hi) return false;
+  x0 = static_cast<int>(lo);
+  x1 = static_cast<int>(hi);
+  return true;
+}
+
 // Screen-space (linear) barycentrics of a covered pixel from its edge values, in setup order.
 inline void linear_barycentrics(const TriangleSetup& t, const std::int64_t e[3], float lin[3]) {
   lin[0] = static_cast<float>(static_cast<double>(e[0]) * t.inv_area2);

@@ -14,6 +14,7 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/fragment_ops.h"
+#include "pipeline/raster.h"
 #include "pipeline/topology.h"
 #include "pipeline/varyings.h"
 
@@ -62,8 +63,13 @@ struct DrawRecord {
   std::vector<RecordedPrimitive> post_geometry;
   std::vector<RecordedPrimitive> post_clip;
   std::vector<RecordedFragment> fragments;
+  // Every triangle that passed setup (not culled, not degenerate, not empty in the raster
+  // rect), in the order the draw set them up: the coverage the rasterizer walks, pixel by
+  // pixel (covers()), for overdraw counts. Whether fragments ran is the draw's statistics'
+  // business (DrawStats::fragment_work_skipped).
+  std::vector<TriangleSetup> rasterized;
 
-  void clear() { post_vertex.clear(); post_geometry.clear(); post_clip.clear(); fragments.clear(); }
+  void clear() { post_vertex.clear(); post_geometry.clear(); post_clip.clear(); fragments.clear(); rasterized.clear(); }
 };
 
 template <Varyings V>

@@ -34,9 +34,10 @@ void error_callback(void* user, RTCError code, const char* message) {
   if (log->empty()) *log = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
 }
 
-// Rays from one origin to `n` emitter points; returns how many are unoccluded.
+// Rays from one origin to `n` emitter points; returns how many are unoccluded. With `lit`,
+// lit[i] says whether ray i was (the same packets either way).
 int count_unoccluded(RTCScene scene, glm::vec3 origin, const EmitterFrame& frame, const glm::vec2* u, int n,
-                     glm::vec2 rotation, bool rotate, unsigned mask) {
+                     glm::vec2 rotation, bool rotate, unsigned mask, std::uint8_t* lit_flags = nullptr) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
@@ -66,7 +67,11 @@ int count_unoccluded(RTCScene scene, glm::vec3 origin, const EmitterFrame& frame
       r.flags[k] = 0;
     }
     rtcOccluded16(valid, scene, &ctx, &r);
-    for (int k = 0; k < m; ++k) lit += r.tfar[k] >= 0.0f ? 1 : 0;  // occluded rays get tfar = -inf
+    for (int k = 0; k < m; ++k) {
+      const bool l = r.tfar[k] >= 0.0f;  // occluded rays get tfar = -inf
+      lit += l ? 1 : 0;
+      if (lit_flags) lit_flags[base + k] = l ? 1 : 0;
+    }
   }
   return lit;
 }
@@ -86,6 +91,97 @@ bool receives_light(const AreaLight& light, glm::vec3 p, glm::vec3 n) {
   if (!(len > 0.0f)) return true;
   const float nw = glm::dot(n, cp) / len;
   return glm::dot(n, cp) + light.radius * std::sqrt(std::max(0.0f, 1.0f - nw * nw)) > 0.0f;
+}
+
+// Where pixel (x, y)'s shadow rays start (ground_truth.h: pixels and self-intersection): the
+// point unprojected from the depth buffer, moved off its surface along the camera-facing
+// normal the camera ray finds (or towards the camera), and the pixel's rotation.
+struct PixelOrigin {
+  bool surface = false;
+  glm::dvec3 p{0.0};
+  glm::vec3 pf{0.0f}, origin{0.0f};
+  glm::dvec3 offset_dir{0.0};
+  bool have_normal = false, receives = false;
+  double offset = 0.0;
+  glm::vec2 rotation{0.0f};
+};
+
+PixelOrigin pixel_origin(RTCScene scene, const float* depth, int width, int height, int x, int y, const glm::dmat4& inv,
+                         const AreaLight& light, std::uint32_t seed, const TraceOptions& options) {
+  PixelOrigin po;
+  auto unproject = [&](double d) {
+    const glm::dvec4 ndc(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0);
+    const glm::dvec4 w = inv * ndc;
+    return glm::dvec3(w) / w.w;
+  };
+  auto unproject_w = [&](double d) {
+    return (inv * glm::dvec4(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0)).w;
+  };
+  const float d = depth[static_cast<std::size_t>(y) * width + x];
+  if (!(d < 1.0f)) return po;  // background (and NaN): visibility 1, not a surface
+  // With an infinite far plane the last float depths below 1 lie at or beyond infinity
+  // (unprojected w <= 0): no surface point exists there, so they count as background (issue 9).
+  if (!(unproject_w(d) > 0.0)) return po;
+  const glm::dvec3 p = unproject(d);
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return po;
+  float d_next = d < std::nextafter(1.0f, 0.0f) ? std::nextafter(d, 2.0f) : std::nextafter(d, 0.0f);
+  if (!(unproject_w(d_next) > 0.0)) d_next = std::nextafter(d, 0.0f);
+  const double step = glm::length(unproject(d_next) - p);
+  const double eps = kRelativeEpsilon * max_abs(p) + 4.0 * step;
+
+  // The camera ray from the near plane through p gives the surface's geometric normal.
+  const glm::dvec3 o = unproject(0.0);
+  const glm::dvec3 dir = p - o;
+  const double len = glm::length(dir);
+  const double tol = (1e-3 * len + 16.0 * step) / std::max(len, 1e-30);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = static_cast<float>(o.x);
+  rh.ray.org_y = static_cast<float>(o.y);
+  rh.ray.org_z = static_cast<float>(o.z);
+  rh.ray.tnear = 0.0f;
+  rh.ray.dir_x = static_cast<float>(dir.x);
+  rh.ray.dir_y = static_cast<float>(dir.y);
+  rh.ray.dir_z = static_cast<float>(dir.z);
+  rh.ray.time = 0.0f;
+  rh.ray.tfar = static_cast<float>(1.0 + tol);
+  rh.ray.mask = kMaskAll;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene, &ctx, &rh);
+  glm::dvec3 n(0.0);
+  bool have_normal = false;
+  if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && std::fabs(static_cast<double>(rh.ray.tfar) - 1.0) <= tol) {
+    n = glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    const double nl = glm::length(n);
+    if (nl > 0.0 && std::isfinite(nl)) {
+      n /= nl;
+      if (glm::dot(n, dir) > 0.0) n = -n;  // the side the camera sees
+      have_normal = true;
+    }
+  }
+  const glm::dvec3 offset_dir = have_normal ? n : -dir / std::max(len, 1e-30);
+  // The rasterizer's depth is that of the plane through its snapped vertices (8 sub-pixel
+  // bits), which at grazing angles is tens of depth ulps off the true surface: p can lie
+  // behind it. Where the camera ray found the surface, the origin also climbs out by p's
+  // depth below the hit (issue 9: floors self-shadowed at 17x13 and near = 10).
+  double below = 0.0;
+  if (have_normal) below = std::max(0.0, glm::dot(o + static_cast<double>(rh.ray.tfar) * dir - p, n));
+  po.surface = true;
+  po.p = p;
+  po.pf = glm::vec3(p);
+  po.offset = eps + below;
+  po.offset_dir = offset_dir;
+  po.origin = glm::vec3(p + (eps + below) * offset_dir);
+  po.have_normal = have_normal;
+  po.rotation = options.rotate_per_pixel
+                    ? cranley_patterson_offset(seed, static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))
+                    : glm::vec2(0.0f);
+  po.receives = !have_normal || receives_light(light, po.pf, glm::vec3(n));
+  return po;
 }
 
 }  // namespace
@@ -129,6 +225,7 @@ struct GroundTruth::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::size_t triangles = 0;
+  std::vector<int> geom_object;   // Embree geometry id -> PreparedScene object index
   std::string error;  // the first message of Embree's error callback
 
   ~Impl() {
@@ -192,7 +289,9 @@ GroundTruth::GroundTruth(const PreparedScene& s) : impl_(std::make_unique<Impl>(
     std::copy(o.indices.begin(), o.indices.end(), idx);
     rtcSetGeometryMask(g, o.casts_shadow ? (kMaskAll | kMaskCasters) : kMaskAll);
     rtcCommitGeometry(g);
-    rtcAttachGeometry(impl_->scene, g);
+    const unsigned gid = rtcAttachGeometry(impl_->scene, g);
+    if (impl_->geom_object.size() <= gid) impl_->geom_object.resize(gid + 1, -1);
+    impl_->geom_object[gid] = static_cast<int>(oi);
     rtcReleaseGeometry(g);
     impl_->triangles += nt;
   }
@@ -240,6 +339,69 @@ float GroundTruth::visibility_at(glm::vec3 p, glm::vec3 normal, const AreaLight&
   return static_cast<float>(lit) / static_cast<float>(samples);
 }
 
+PixelTruth GroundTruth::trace_pixel(const float* depth, int width, int height, int x, int y, const CameraMatrices& camera,
+                                    const AreaLight& light, int samples, std::uint32_t seed, const TraceOptions& options) const {
+  if (samples < 1 || samples > kMaxSamples)
+    throw std::invalid_argument("ground truth: samples must be in 1.." + std::to_string(kMaxSamples) + ", got " +
+                                std::to_string(samples));
+  if (!depth) throw std::invalid_argument("ground truth: no depth buffer");
+  if (x < 0 || y < 0 || x >= width || y >= height)
+    throw std::invalid_argument("ground truth: pixel " + std::to_string(x) + "," + std::to_string(y) + " is outside the " +
+                                std::to_string(width) + "x" + std::to_string(height) + " image");
+  PixelTruth t;
+  t.samples = samples;
+  const glm::dmat4 inv = glm::inverse(glm::dmat4(camera.view_projection));
+  const PixelOrigin po = pixel_origin(impl_->scene, depth, width, height, x, y, inv, light, seed, options);
+  if (!po.surface) return t;
+  t.surface = true;
+  t.point = po.p;
+  t.origin = po.origin;
+  t.offset_dir = po.offset_dir;
+  t.have_normal = po.have_normal;
+  t.offset = po.offset;
+  t.receives_light = po.receives;
+  t.rotation = po.rotation;
+  const std::vector<glm::vec2> u = stratified_samples(samples, seed);
+  const EmitterFrame frame = emitter_frame(light, po.pf);
+  const unsigned mask = options.non_casters_occlude ? kMaskAll : kMaskCasters;
+  std::vector<std::uint8_t> lit(static_cast<std::size_t>(samples), 0);
+  t.lit = count_unoccluded(impl_->scene, po.origin, frame, u.data(), samples, po.rotation, options.rotate_per_pixel, mask, lit.data());
+  t.visibility = static_cast<float>(t.lit) / static_cast<float>(samples);
+  t.rays.resize(static_cast<std::size_t>(samples));
+  for (int k = 0; k < samples; ++k) {
+    TruthRay& r = t.rays[static_cast<std::size_t>(k)];
+    r.u = options.rotate_per_pixel ? cranley_patterson(u[static_cast<std::size_t>(k)], po.rotation) : u[static_cast<std::size_t>(k)];
+    r.target = frame.point(r.u);
+    r.lit = lit[static_cast<std::size_t>(k)] != 0;
+    if (r.lit) continue;
+    // The occluder: the nearest hit of the same ray (same origin, direction, range and mask).
+    const glm::vec3 d = r.target - po.origin;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    rh.ray.org_x = po.origin.x;
+    rh.ray.org_y = po.origin.y;
+    rh.ray.org_z = po.origin.z;
+    rh.ray.tnear = 0.0f;
+    rh.ray.dir_x = d.x;
+    rh.ray.dir_y = d.y;
+    rh.ray.dir_z = d.z;
+    rh.ray.time = 0.0f;
+    rh.ray.tfar = kShadowTFar;
+    rh.ray.mask = mask;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx, &rh);
+    if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && rh.hit.geomID < impl_->geom_object.size()) {
+      r.object = impl_->geom_object[rh.hit.geomID];
+      r.triangle = rh.hit.primID;
+    }
+  }
+  return t;
+}
+
 VisibilityImage GroundTruth::visibility(const Framebuffer& fb, const CameraMatrices& camera, const AreaLight& light,
                                         int samples, std::uint32_t seed, const TraceOptions& options) const {
   if (!fb.has_depth()) throw std::invalid_argument("ground truth: the frame buffer has no depth buffer");
@@ -266,82 +428,16 @@ VisibilityImage GroundTruth::visibility(const float* depth, int width, int heigh
   const std::vector<glm::vec2> u = stratified_samples(samples, seed);
   const glm::dmat4 inv = glm::inverse(glm::dmat4(camera.view_projection));
   const unsigned shadow_mask = options.non_casters_occlude ? kMaskAll : kMaskCasters;
-  auto unproject = [&](int x, int y, double d) {
-    const glm::dvec4 ndc(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0);
-    const glm::dvec4 w = inv * ndc;
-    return glm::dvec3(w) / w.w;
-  };
-  auto unproject_w = [&](int x, int y, double d) {
-    return (inv * glm::dvec4(2.0 * (x + 0.5) / width - 1.0, 2.0 * (y + 0.5) / height - 1.0, 2.0 * d - 1.0, 1.0)).w;
-  };
-
   auto shade_row = [&](int y) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
     for (int x = 0; x < width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * width + x;
-      const float d = depth[i];
-      if (!(d < 1.0f)) continue;  // background (and NaN): visibility 1, not a surface
-      // With an infinite far plane the last float depths below 1 lie at or beyond infinity
-      // (unprojected w <= 0): no surface point exists there, so they count as background (issue 9).
-      if (!(unproject_w(x, y, d) > 0.0)) continue;
-      const glm::dvec3 p = unproject(x, y, d);
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-      float d_next = d < std::nextafter(1.0f, 0.0f) ? std::nextafter(d, 2.0f) : std::nextafter(d, 0.0f);
-      if (!(unproject_w(x, y, d_next) > 0.0)) d_next = std::nextafter(d, 0.0f);
-      const double step = glm::length(unproject(x, y, d_next) - p);
-      const double eps = kRelativeEpsilon * max_abs(p) + 4.0 * step;
-
-      // The camera ray from the near plane through p gives the surface's geometric normal.
-      const glm::dvec3 o = unproject(x, y, 0.0);
-      const glm::dvec3 dir = p - o;
-      const double len = glm::length(dir);
-      const double tol = (1e-3 * len + 16.0 * step) / std::max(len, 1e-30);
-      RTCRayHit rh;
-      rh.ray.org_x = static_cast<float>(o.x);
-      rh.ray.org_y = static_cast<float>(o.y);
-      rh.ray.org_z = static_cast<float>(o.z);
-      rh.ray.tnear = 0.0f;
-      rh.ray.dir_x = static_cast<float>(dir.x);
-      rh.ray.dir_y = static_cast<float>(dir.y);
-      rh.ray.dir_z = static_cast<float>(dir.z);
-      rh.ray.time = 0.0f;
-      rh.ray.tfar = static_cast<float>(1.0 + tol);
-      rh.ray.mask = kMaskAll;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(impl_->scene, &ctx, &rh);
-      glm::dvec3 n(0.0);
-      bool have_normal = false;
-      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID && std::fabs(static_cast<double>(rh.ray.tfar) - 1.0) <= tol) {
-        n = glm::dvec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-        const double nl = glm::length(n);
-        if (nl > 0.0 && std::isfinite(nl)) {
-          n /= nl;
-          if (glm::dot(n, dir) > 0.0) n = -n;  // the side the camera sees
-          have_normal = true;
-        }
-      }
-      const glm::dvec3 offset_dir = have_normal ? n : -dir / std::max(len, 1e-30);
-      // The rasterizer's depth is that of the plane through its snapped vertices (8 sub-pixel
-      // bits), which at grazing angles is tens of depth ulps off the true surface: p can lie
-      // behind it. Where the camera ray found the surface, the origin also climbs out by p's
-      // depth below the hit (issue 9: floors self-shadowed at 17x13 and near = 10).
-      double below = 0.0;
-      if (have_normal) below = std::max(0.0, glm::dot(o + static_cast<double>(rh.ray.tfar) * dir - p, n));
-      const glm::vec3 origin = glm::vec3(p + (eps + below) * offset_dir);
-      const glm::vec3 pf = glm::vec3(p);
-
-      const glm::vec2 rot = options.rotate_per_pixel
-                                ? cranley_patterson_offset(seed, static_cast<std::uint32_t>(x), static_cast<std::uint32_t>(y))
-                                : glm::vec2(0.0f);
-      const int lit = count_unoccluded(impl_->scene, origin, emitter_frame(light, pf), u.data(), samples, rot,
+      const PixelOrigin po = pixel_origin(impl_->scene, depth, width, height, x, y, inv, light, seed, options);
+      if (!po.surface) continue;  // background: visibility 1, not a surface
+      const int lit = count_unoccluded(impl_->scene, po.origin, emitter_frame(light, po.pf), u.data(), samples, po.rotation,
                                        options.rotate_per_pixel, shadow_mask);
       img.visibility[i] = static_cast<float>(lit) / static_cast<float>(samples);
       img.surface[i] = 1;
-      img.receives_light[i] = static_cast<std::uint8_t>(!have_normal || receives_light(light, pf, glm::vec3(n)));
+      img.receives_light[i] = static_cast<std::uint8_t>(po.receives);
     }
   };
 

@@ -97,6 +97,32 @@ std::vector<std::uint8_t> receiver_mask(const VisibilityImage& img, bool exclude
 // left out (there the rasterizer and the ray tracer may see different surfaces).
 std::vector<std::uint8_t> penumbra_mask(const VisibilityImage& img, const float* depth);
 
+// One pixel of GroundTruth::visibility with every ray it traced: what `penumbra explain
+// --truth` shows. trace_pixel runs the very computation of the image (the same point, offset,
+// rotation and ray packets), so `visibility` is the image's value at that pixel to the last bit.
+struct TruthRay {
+  glm::vec2 u{0.0f};           // the (rotated) sample in [0, 1)^2 of the emitter's parameter square
+  glm::vec3 target{0.0f};      // the emitter point it goes to
+  bool lit = true;
+  // An occluded ray's first hit (Embree's nearest-hit query along the same ray), the
+  // PreparedScene object and its triangle; object -1 when that query found none.
+  int object = -1;
+  std::uint32_t triangle = 0;
+};
+struct PixelTruth {
+  bool surface = false;          // false: background (depth 1 or beyond an infinite far plane): visibility 1, no rays
+  glm::dvec3 point{0.0};         // the surface point unprojected from the depth buffer
+  glm::vec3 origin{0.0f};        // the shadow rays' origin, moved off the surface
+  glm::dvec3 offset_dir{0.0};    // the unit direction it moved along: the camera-facing normal, or towards the camera
+  bool have_normal = false;      // the camera ray found the surface (else offset_dir points at the camera)
+  double offset = 0.0;           // eps + below (ground_truth.h's self-intersection rule)
+  bool receives_light = false;
+  glm::vec2 rotation{0.0f};      // the pixel's Cranley-Patterson offset (zero without rotate_per_pixel)
+  int samples = 0, lit = 0;
+  float visibility = 1.0f;       // lit / samples
+  std::vector<TruthRay> rays;
+};
+
 class GroundTruth {
  public:
   // Builds the Embree scene (world-space triangles of every object, BVH build quality high,
@@ -119,6 +145,12 @@ class GroundTruth {
   VisibilityImage visibility(const float* depth, int width, int height, const CameraMatrices& camera,
                              const AreaLight& light, int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
                              const TraceOptions& options = {}) const;
+
+  // Pixel (x, y) of visibility(depth, ...) with each ray (see PixelTruth). Throws
+  // std::invalid_argument for a pixel outside the image and as visibility() does.
+  PixelTruth trace_pixel(const float* depth, int width, int height, int x, int y, const CameraMatrices& camera,
+                         const AreaLight& light, int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
+                         const TraceOptions& options = {}) const;
 
   // Visibility at one world point p with surface normal `normal` (unit or zero; zero: no
   // offset along it, only for points in free space). The origin moves by 1e-4 max(1, max|p_i|)

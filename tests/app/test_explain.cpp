@@ -5,11 +5,13 @@
 // the history names the passes and the fragments; bad pixels are refused with a clear message.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "app/cli.h"
@@ -290,4 +292,107 @@ TEST(Explain, PrimitivesThatCoveredThePixelButLeftNoFragmentAreNamed) {
     EXPECT_TRUE(in_json);
   }
   EXPECT_TRUE(seen) << "no pixel near the frame's centre showed a culled back face of the bunny";
+}
+
+namespace {
+
+// Moller-Trumbore in double: whether the segment origin -> target (t in [0, 1]) meets the
+// triangle, within a relative tolerance (an oracle apart from Embree).
+bool segment_hits(glm::dvec3 o, glm::dvec3 target, glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+  const glm::dvec3 d = target - o, e1 = b - a, e2 = c - a;
+  const glm::dvec3 p = glm::cross(d, e2);
+  const double det = glm::dot(e1, p);
+  if (std::abs(det) < 1e-300) return false;
+  const double inv = 1.0 / det;
+  const glm::dvec3 s = o - a;
+  const double u = glm::dot(s, p) * inv;
+  const glm::dvec3 q = glm::cross(s, e1);
+  const double v = glm::dot(d, q) * inv, t = glm::dot(e2, q) * inv;
+  constexpr double tol = 1e-4;
+  return u >= -tol && v >= -tol && u + v <= 1.0 + tol && t >= -tol && t <= 1.0 + tol;
+}
+
+}  // namespace
+
+TEST(Explain, TheTruthsRaysAddUpToItsImageAndNameTheTrianglesThatBlockThem) {
+  // The command line's bunny (`--scene bunny`, not the library's default scene).
+  static const scene::Scene sc = scene::load_scene("bunny", scene::SceneOptions{});
+  const shadows::PreparedScene ps = shadows::prepare(sc);
+  constexpr int kSamples = 64;
+  // Shadow maps and volumes draw the camera with different far planes (technique_camera).
+  for (const std::string algo : {"pcf", "sv-zfail"}) {
+    // `render --truth-visibility`: the truth traced from that frame's depth buffer, as an EXR.
+    const fs::path exr = fs::path(PENUMBRA_TEST_OUT_DIR) / "explain" / ("truth_" + algo + ".exr");
+    fs::create_directories(exr.parent_path());
+    std::vector<std::string> args_v = {"penumbra", "render", "--algo", algo, "--res", std::to_string(kW) + "x" + std::to_string(kH),
+                                       "--shadow-res", "512", "--threads", "2", "--out",
+                                       (exr.parent_path() / ("truth_" + algo + ".png")).string(), "--truth-visibility", exr.string(),
+                                       "--truth-samples", std::to_string(kSamples)};
+    std::vector<char*> argv;
+    for (auto& s : args_v) argv.push_back(s.data());
+    ::testing::internal::CaptureStdout();
+    ASSERT_EQ(app::run_cli(static_cast<int>(argv.size()), argv.data()), 0);
+    (void)::testing::internal::GetCapturedStdout();
+    const Image truth = read_image(exr.string());
+    ASSERT_EQ(truth.width, kW);
+    ASSERT_EQ(truth.channels, 1);
+    // From the truth itself: floor pixels (the lower rows) lit, in the umbra and in the penumbra.
+    Pixels px;
+    for (int y = 2; y < kH / 3; ++y)
+      for (int x = 2; x < kW - 2; ++x) {
+        const float v = truth.pixels[static_cast<std::size_t>(y) * kW + x];
+        if (v == 1.0f && px.lit.x < 0 && x > kW / 2) px.lit = {x, y};
+        if (v == 0.0f && px.umbra.x < 0) px.umbra = {x, y};
+        if (v > 0.3f && v < 0.7f && px.penumbra.x < 0) px.penumbra = {x, y};
+      }
+    ASSERT_GE(px.lit.x, 0) << algo;
+    ASSERT_GE(px.umbra.x, 0) << algo;
+    ASSERT_GE(px.penumbra.x, 0) << algo;
+    for (const auto& [what, pixel] : {std::pair{"lit", px.lit}, std::pair{"umbra", px.umbra}, std::pair{"penumbra", px.penumbra}}) {
+      app::ExplainOptions o = options(algo, pixel);
+      o.algo = args(algo);
+      o.algo.samples = 64;   // the command line's default (accum only)
+      o.truth = true;
+      o.truth_samples = kSamples;
+      const app::ExplainResult r = app::explain_pixel(sc, o);
+      const std::string where = algo + " at the " + what + " pixel " + std::to_string(pixel.x) + "," + std::to_string(pixel.y);
+      ASSERT_TRUE(r.truth) << where;
+      const shadows::PixelTruth& t = *r.truth;
+      ASSERT_TRUE(t.surface) << where;
+      const float want = truth.pixels[static_cast<std::size_t>(pixel.y) * kW + pixel.x];
+      EXPECT_EQ(std::memcmp(&t.visibility, &want, sizeof(float)), 0) << where << ": explain " << t.visibility << ", EXR " << want;
+      ASSERT_EQ(t.rays.size(), static_cast<std::size_t>(kSamples)) << where;
+      int lit = 0;
+      for (const auto& ray : t.rays) lit += ray.lit ? 1 : 0;
+      EXPECT_EQ(lit, t.lit) << where;
+      EXPECT_EQ(static_cast<float>(lit) / kSamples, t.visibility) << where;
+      if (std::string(what) == "lit") {
+        EXPECT_EQ(lit, kSamples) << where;
+      }
+      if (std::string(what) == "umbra") {
+        EXPECT_EQ(lit, 0) << where;
+      }
+      if (std::string(what) == "penumbra") {
+        EXPECT_GT(lit, 0) << where;
+        EXPECT_LT(lit, kSamples) << where;
+      }
+      // Every blocked ray names a triangle that the segment to its emitter point really meets.
+      for (const auto& ray : t.rays) {
+        if (ray.lit) continue;
+        ASSERT_GE(ray.object, 0) << where;
+        const shadows::DrawableObject& ob = ps.objects[static_cast<std::size_t>(ray.object)];
+        ASSERT_LT(3 * ray.triangle + 2, ob.indices.size()) << where;
+        glm::dvec3 v[3];
+        for (int k = 0; k < 3; ++k)
+          v[k] = glm::dvec3(ob.model * glm::vec4(ob.vertices[ob.indices[3 * ray.triangle + static_cast<std::uint32_t>(k)]].position, 1.0f));
+        EXPECT_TRUE(segment_hits(glm::dvec3(t.origin), glm::dvec3(ray.target), v[0], v[1], v[2]))
+            << where << ": object " << ray.object << " triangle " << ray.triangle;
+      }
+      const std::string text = app::explain_text(r, o);
+      EXPECT_NE(text.find(std::to_string(lit) + " of " + std::to_string(kSamples) + " rays lit"), std::string::npos) << text;
+      const nlohmann::ordered_json j = app::explain_json(r, o);
+      EXPECT_EQ(j["truth"]["visibility"].get<float>(), want) << where;
+      EXPECT_EQ(j["truth"]["rays"].size(), static_cast<std::size_t>(kSamples)) << where;
+    }
+  }
 }

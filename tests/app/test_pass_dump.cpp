@@ -206,6 +206,24 @@ TEST(PassDump, DepthIsNormalizedOverItsRangeIntoViridis) {
   EXPECT_NE(range.find("0.6"), std::string::npos) << range;
 }
 
+TEST(PassDump, OverdrawIsBlackForNoneAndInfernoUpToTheLargestCount) {
+  // Inferno at 1/4 and 1 is (87, 16, 110) and (252, 255, 164) (matplotlib's table).
+  const std::uint32_t c[4] = {0, 1, 4, 2};
+  std::string range;
+  const app::Rgba8Picture p = app::overdraw_picture(c, 4, 1, "", &range);
+  EXPECT_GT(p.width, 4) << "the colour bar is beside the image";
+  EXPECT_EQ(at(p, 0, 0), (std::vector<int>{0, 0, 0, 255}));
+  const std::vector<int> one = at(p, 1, 0), top = at(p, 2, 0), two = at(p, 3, 0);
+  const int want_one[3] = {87, 16, 110}, want_top[3] = {252, 255, 164};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(one[k], want_one[k], 4) << k;
+    EXPECT_NEAR(top[k], want_top[k], 3) << k;
+  }
+  EXPECT_GT(two[0], one[0]);
+  EXPECT_LT(two[1], top[1]);
+  EXPECT_NE(range.find("black 0 to 4; 7 fragments over 3 pixels (2.33 per covered pixel)"), std::string::npos) << range;
+}
+
 TEST(PassDump, VisibilityIsGreyInsideZeroToOneAndMarkedOutside) {
   const float v[5] = {0.0f, 0.5f, 1.0f, -0.5f, 1.5f};
   std::string range;
@@ -276,11 +294,22 @@ TEST(PassDump, AttachedToThePipelineItDrawsTheVolumesAndTheSilhouettesWithoutCha
     (void)dump.finish(fb, *shadows::find_technique(algo), "test");
     EXPECT_EQ(p.observer(), nullptr) << "finish detaches";
     EXPECT_TRUE(testing_support::same_bytes(testing_support::FrameBytes::of(plain.fb), testing_support::FrameBytes::of(fb))) << algo;
-    std::set<std::string> wired, kinds;
+    std::set<std::string> wired, kinds, overdrawn;
     for (const auto& pic : dump.pictures()) {
       kinds.insert(pic.buffer);
       if (pic.buffer == "wireframe") wired.insert(pic.pass);
+      if (pic.buffer == "overdraw") overdrawn.insert(pic.pass);
       EXPECT_TRUE(fs::exists(dir / pic.file)) << pic.file;
+    }
+    // Overdraw: every pass that drew triangles into the frame has its heat map, shadow maps
+    // theirs at the map's size; the counts from the recorded setups add up to the draws'
+    // fragment statistics (else a warning says by how much).
+    for (const auto& w : dump.warnings()) EXPECT_EQ(w.find("overdraw"), std::string::npos) << algo << ": " << w;
+    if (std::string(algo) == "sv-zfail") {
+      EXPECT_EQ(overdrawn, (std::set<std::string>{"depth_prepass", "volumes", "lit"})) << algo;
+    }
+    if (std::string(algo) == "pcf") {
+      EXPECT_TRUE(kinds.count("overdraw 256x256")) << algo;
     }
     if (std::string(algo) == "sv-zfail") {
       EXPECT_EQ(wired, (std::set<std::string>{"volumes"}));

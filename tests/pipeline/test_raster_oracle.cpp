@@ -396,6 +396,63 @@ TEST(RasterOracle, AllTrianglesInOneDrawSumToTheReference) {
   EXPECT_EQ(static_cast<double>(s.fragments), sum);
 }
 
+TEST(RasterOracle, RecordedSetupsWalkedByCoveredSpanAreTheReferenceCoverage) {
+  // The overdraw pictures of `render --dump-passes` count each pixel from the draw's recorded
+  // setups (DrawRecord::rasterized) by covered_span: the count image must be the sum of the
+  // reference coverages, row by row as covers() says pixel by pixel, and its total the draw's
+  // fragment statistic. Both windings, back faces culled, a scissor.
+  constexpr int kCount = 3000;
+  constexpr int W = 200, H = 136;
+  Rng rng(2026u);
+  std::vector<glm::vec4> clip;
+  const Viewport vp = full(W, H);
+  const Rect scissor{7, 5, 181, 120};
+  std::vector<std::uint32_t> want(static_cast<std::size_t>(W) * H, 0);
+  for (int i = 0; i < kCount; ++i) {
+    const Tri t = random_triangle(rng, W, H, i % 2 == 1);
+    for (int k = 0; k < 3; ++k) clip.push_back(to_clip(t, k, vp));
+    const std::int64_t area = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+    if (area <= 0) continue;   // culled: clockwise in y-up window space is a back face
+    for (int idx : reference_coverage(t, scissor, W)) ++want[static_cast<std::size_t>(idx)];
+  }
+  FramebufferDesc d;
+  d.width = W;
+  d.height = H;
+  d.color[0] = ColorFormat::R32F;
+  Framebuffer fb(d);
+  DrawState st;
+  st.raster.cull = CullMode::Back;
+  st.raster.scissor_test = true;
+  st.raster.scissor = scissor;
+  Pipeline p = make_pipeline(2);
+  DrawRecord rec;
+  p.set_record(&rec);
+  MeshView<glm::vec4> m;
+  m.vertices = clip;
+  const DrawStats s = p.draw(fb, st, m, PosVS{}, OneFS{});
+  std::vector<std::uint32_t> spans(want.size(), 0), pixels(want.size(), 0);
+  for (const TriangleSetup& t : rec.rasterized) {
+    for (int y = 0; y < H; ++y) {
+      int x0 = 0, x1 = -1;
+      if (covered_span(t, y, x0, x1))
+        for (int x = x0; x <= x1; ++x) ++spans[static_cast<std::size_t>(y) * W + x];
+      for (int x = 0; x < W; ++x) pixels[static_cast<std::size_t>(y) * W + x] += covers(t, x, y) ? 1u : 0u;
+    }
+  }
+  int bad = 0;
+  std::uint64_t total = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      total += spans[i];
+      if ((spans[i] != want[i] || pixels[i] != want[i]) && bad++ < 10)
+        ADD_FAILURE() << "pixel " << x << "," << y << ": spans " << spans[i] << ", covers " << pixels[i] << ", reference " << want[i];
+    }
+  EXPECT_EQ(bad, 0);
+  EXPECT_EQ(total, s.fragments);
+  EXPECT_GT(s.triangles_culled, 0u);
+}
+
 // =======================================================================================
 // Determinism (design contract 1): the same frame for 1, 2, 3 and 8 threads, byte for byte.
 
