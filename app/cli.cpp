@@ -29,6 +29,7 @@
 #include "app/explain_command.h"
 #include "app/pass_dump.h"
 #include "app/render_algo.h"
+#include "app/walkthrough.h"
 #include "pipeline/draw.h"
 #include "pipeline/image_io.h"
 #include "scene/load.h"
@@ -588,6 +589,12 @@ int penumbra::app::run_cli(int argc, char** argv) {
       ->capture_default_str();
   app::add_algo_options(explain, ea.algo);
 
+  app::WalkthroughOptions wo;
+  CLI::App* walk = app.add_subcommand("walkthrough",
+                                      "Write DIR/walkthrough.md: one bunny triangle through every stage and one shadowed pixel through every "
+                                      "pass, with the pictures, from real output");
+  walk->add_option("--out", wo.out, "The folder of walkthrough.md (its pictures go to DIR/walkthrough/)")->capture_default_str();
+
   InfoArgs ia;
   ia.scene.floor = "off";
   CLI::App* info = app.add_subcommand("info", "Describe a scene's meshes: triangles, welding, bounds, edges, closedness");
@@ -606,6 +613,11 @@ int penumbra::app::run_cli(int argc, char** argv) {
     if (*render) return run_render(ra);
     if (*info) return run_info(ia);
     if (*explain) return run_explain(ea);
+    if (*walk) {
+      const std::vector<std::string> files = app::write_walkthrough(wo);
+      std::printf("penumbra walkthrough: %zu files, %s\n", files.size(), files.back().c_str());
+      return 0;
+    }
     if (*bench) {
       ba.cmd = bench;
       return run_bench(ba);

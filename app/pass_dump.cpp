@@ -400,16 +400,13 @@ void PassDump::after_draw(const Framebuffer& fb, const DrawState&, const DrawInf
       wire_.push_back({pr.vertices[0].position, pr.vertices[1].position, pr.vertices[2].position});
 }
 
-namespace {
-// Lines of `segments` (window coordinates, y up) drawn over `base` (an RGBA8 target's bytes,
-// rows bottom-up), dimmed, in `colour`.
 Rgba8Picture lines_over(const std::vector<std::uint8_t>& base, int w, int h, const std::vector<std::array<glm::vec2, 2>>& segments,
-                        const float colour[4]) {
+                        const float colour[4], float dim) {
   OIIO::ImageBuf buf(OIIO::ImageSpec(w, h, 4, OIIO::TypeDesc::FLOAT));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::uint8_t* p = &base[(static_cast<std::size_t>(y) * w + x) * 4];
-      const float px[4] = {0.45f * p[0] / 255.0f, 0.45f * p[1] / 255.0f, 0.45f * p[2] / 255.0f, 1.0f};
+      const float px[4] = {dim * p[0] / 255.0f, dim * p[1] / 255.0f, dim * p[2] / 255.0f, 1.0f};
       buf.setpixel(x, h - 1 - y, px);
     }
   for (const auto& s : segments) {
@@ -433,6 +430,7 @@ Rgba8Picture lines_over(const std::vector<std::uint8_t>& base, int w, int h, con
   return out;
 }
 
+namespace {
 glm::vec2 to_window(const glm::vec4& clip, int w, int h) {
   const glm::vec2 ndc = glm::vec2(clip) / clip.w;
   return {(ndc.x * 0.5f + 0.5f) * static_cast<float>(w), (ndc.y * 0.5f + 0.5f) * static_cast<float>(h)};

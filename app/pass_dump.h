@@ -110,6 +110,10 @@ Rgba8Picture depth_picture(const float* depth, int width, int height, const std:
 // Stencil counts, rows bottom-up: 0 green (lit), k = 1..127 red graded by k / max, wrapped
 // counts (128..255, a z-pass count below zero) blue; `range` gets "0 to max".
 Rgba8Picture stencil_picture(const std::uint8_t* stencil, int width, int height, std::string* range = nullptr);
+// Lines of `segments` (window coordinates, y up) drawn in `colour` over `base` (RGBA8 bytes,
+// rows bottom-up, w x h) scaled by `dim`; an opaque picture of the same size.
+Rgba8Picture lines_over(const std::vector<std::uint8_t>& base, int w, int h, const std::vector<std::array<glm::vec2, 2>>& segments,
+                        const float colour[4], float dim = 0.45f);
 // Overdraw counts (one per pixel, rows bottom-up): 0 black, 1..max OpenImageIO's "inferno" by
 // count / max, with a bar labelled 0 and max; `range` gets the figures for a caption.
 Rgba8Picture overdraw_picture(const std::uint32_t* count, int width, int height, const std::string& font, std::string* range = nullptr);
