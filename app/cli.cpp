@@ -470,7 +470,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   RenderArgs ra;
   CLI::App* render = app.add_subcommand("render", "Render a scene to a PNG image");
-  render->add_option("--scene", ra.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  render->add_option("--scene", ra.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(render, ra.scene);
   render->add_option("--res", ra.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -489,7 +489,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   BenchArgs ba;
   CLI::App* bench = app.add_subcommand("bench", "Time one configuration (--algo; median of frames, with --truth its error), or without --algo sweep them all");
-  bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(bench, ba.scene);
   bench->add_option("--res", ba.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -541,7 +541,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   ExplainArgs ea;
   CLI::App* explain = app.add_subcommand("explain", "Why a pixel has its value: its history through every pass, and the technique's account");
-  explain->add_option("--scene", ea.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  explain->add_option("--scene", ea.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(explain, ea.scene);
   explain->add_option("--res", ea.res, "Frame resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -561,7 +561,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   InfoArgs ia;
   ia.scene.floor = "off";
   CLI::App* info = app.add_subcommand("info", "Describe a scene's meshes: triangles, welding, bounds, edges, closedness");
-  info->add_option("scene", ia.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")->required();
+  info->add_option("scene", ia.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")->required();
   add_scene_options(info, ia.scene);
   info->add_option("--format", ia.format, "Output format: text, or json (one object per mesh and line)")
       ->check(CLI::IsMember({"text", "json"}))

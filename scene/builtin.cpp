@@ -19,7 +19,7 @@ namespace penumbra::scene {
 
 namespace {
 
-constexpr std::array<std::string_view, 7> kNames = {"bunny", "sphere", "torus", "knot", "fence", "boxes", "shapes"};
+constexpr std::array<std::string_view, 8> kNames = {"bunny", "sphere", "torus", "knot", "fence", "boxes", "slabs", "shapes"};
 
 [[noreturn]] void fail(std::string_view name, const std::string& problem) {
   throw SceneError("built-in scene '" + std::string(name) + "'", "", problem);
@@ -148,6 +148,26 @@ Scene boxes_scene() {
   return s;
 }
 
+// Two square slabs whose penumbrae overlap on the floor (SlabsLayout). Faceted boxes, as the
+// boxes scene's: closed once welded, with per-face normals for the lit pass. The camera looks
+// from the +x, +z side, where the overlapping penumbrae of the +x edges and the crossing of the
+// upper slab's +z edge fall, so neither slab hides them.
+Scene slabs_scene() {
+  Scene s;
+  s.name = "slabs";
+  s.objects.push_back(floor_object(40.0f));
+  s.objects.push_back(caster(make_box_faceted(SlabsLayout::half), glm::translate(I, SlabsLayout::upper_centre),
+                             glm::vec3(0.85f, 0.45f, 0.25f)));
+  s.objects.back().mesh.name = "upper slab";
+  s.objects.push_back(caster(make_box_faceted(SlabsLayout::half), glm::translate(I, SlabsLayout::lower_centre),
+                             glm::vec3(0.25f, 0.55f, 0.85f)));
+  s.objects.back().mesh.name = "lower slab";
+  camera(s, {5.5f, 4.5f, 6.0f}, {0.0f, 1.1f, 0.0f}, 0.5f, 60.0f);
+  const glm::vec3 mid = 0.5f * (SlabsLayout::upper_centre + SlabsLayout::lower_centre);
+  point_light(s, SlabsLayout::light_position, mid, SlabsLayout::light_radius);
+  return s;
+}
+
 }  // namespace
 
 std::span<const std::string_view> builtin_scene_names() { return kNames; }
@@ -171,6 +191,7 @@ Scene make_builtin_scene(std::string_view name, int resolution) {
   if (name == "knot") return knot_scene(resolution_or(name, resolution, 16, 3, 2048));
   if (name == "fence") return fence_scene(resolution_or(name, resolution, 16, 1, 100000));
   if (name == "boxes") { no_resolution(); return boxes_scene(); }
+  if (name == "slabs") { no_resolution(); return slabs_scene(); }
   if (name == "shapes") {
     no_resolution();
     Scene s = make_default_scene();

@@ -1,5 +1,6 @@
 // The built-in scenes: the report's bunny scene, procedural scenes for cost-growth studies, the
-// box over a plane for analytic penumbrae, the fence worst case, and the shapes scene.
+// box over a plane for analytic penumbrae, the fence worst case, two slabs whose penumbrae
+// overlap on the floor, and the shapes scene.
 #pragma once
 
 #include <span>
@@ -11,7 +12,7 @@
 
 namespace penumbra::scene {
 
-// bunny, sphere, torus, knot, fence, boxes, shapes.
+// bunny, sphere, torus, knot, fence, boxes, slabs, shapes.
 std::span<const std::string_view> builtin_scene_names();
 bool is_builtin_scene(std::string_view name);
 
@@ -22,7 +23,7 @@ bool is_builtin_scene(std::string_view name);
 //   knot   n (3..2048, default 16):  (2,3) knot, 8n x n segments -> 16n^2   (n = 8: 1024, n = 256: 1048576)
 //   fence  n (1..100000, default 16): n pickets, max(2, n/4) rails -> 12(n + rails)
 // bunny takes a target triangle count (meshoptimizer simplification, 64 .. the full 3674);
-// boxes and shapes have no resolution and refuse one. Every scene has a floor (y = 0,
+// boxes, slabs and shapes have no resolution and refuse one. Every scene has a floor (y = 0,
 // not a caster), a camera and a point light that shows the casters' shadows on the floor.
 // Unknown names and bad resolutions throw SceneError.
 Scene make_builtin_scene(std::string_view name, int resolution = 0);
@@ -35,6 +36,21 @@ struct BoxesLayout {
   static constexpr glm::vec3 half{1.0f, 0.25f, 1.0f};
   static constexpr glm::vec3 light_position{0.0f, 10.0f, 0.0f};
   static constexpr float light_radius = 0.5f;
+};
+
+// The two-slab scene (issue 23): two thin square slabs, one above the other, over the floor
+// y = 0, under a sphere light above them. Seen from the light's centre, the slabs' +x edges (at
+// their mid-planes) project onto one line of the floor (lower.x + half.x = (upper.x + half.x) * (L - upper.y) /
+// (L - lower.y) with L = light_position.y, the light at x = 0) while the slabs are offset in z:
+// along that line the two penumbrae lie on top of each other (one penumbra inside the other),
+// and where the upper slab's +z edge crosses the lower slab's x edges they cross. That is where
+// adding penumbrae as if they never overlapped (penumbra wedges) darkens more than the truth.
+struct SlabsLayout {
+  static constexpr glm::vec3 half{1.0f, 0.05f, 1.0f};
+  static constexpr glm::vec3 upper_centre{-0.45f, 3.0f, -0.5f};
+  static constexpr glm::vec3 lower_centre{-0.3125f, 1.5f, 0.5f};
+  static constexpr glm::vec3 light_position{0.0f, 9.0f, 0.0f};
+  static constexpr float light_radius = 1.0f;
 };
 
 }  // namespace penumbra::scene

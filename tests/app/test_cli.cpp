@@ -198,7 +198,7 @@ TEST(CliRender, BadLightSizeIsAValidationErrorWithExitTwo) {
 
 TEST(CliRender, UnknownSceneNameListsTheChoices) {
   const CliRun r = run({"render", "--scene", "teapot"});
-  expect_error(r, 1, "teapot: unknown scene: expected bunny|sphere|torus|knot|fence|boxes|shapes|PATH.gltf|PATH.glb");
+  expect_error(r, 1, "teapot: unknown scene: expected bunny|sphere|torus|knot|fence|boxes|slabs|shapes|PATH.gltf|PATH.glb");
 }
 
 TEST(CliRender, MissingSceneFile) {

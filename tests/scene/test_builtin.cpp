@@ -137,6 +137,31 @@ TEST(Builtin, BoxesLayoutDescribesTheScene) {
   EXPECT_EQ(s.light.position.z, BoxesLayout::centre.z);
 }
 
+// The slabs scene (issue 23): two slabs as SlabsLayout says, and, seen from the light's centre,
+// the two +x edges (at the slabs' mid-planes; the slabs are 0.1 thick) meet the floor on one
+// line while the slabs are offset in z: the penumbrae lie one inside the other there.
+TEST(Builtin, SlabsLayoutDescribesTheScene) {
+  const Scene s = make_builtin_scene("slabs");
+  std::vector<Bounds> slabs;
+  for (const auto& o : s.objects)
+    if (o.casts_shadow) slabs.push_back(bounds_of(o.mesh, o.transform));
+  ASSERT_EQ(slabs.size(), 2u);
+  EXPECT_EQ(slabs[0].min, SlabsLayout::upper_centre - SlabsLayout::half);
+  EXPECT_EQ(slabs[0].max, SlabsLayout::upper_centre + SlabsLayout::half);
+  EXPECT_EQ(slabs[1].min, SlabsLayout::lower_centre - SlabsLayout::half);
+  EXPECT_EQ(slabs[1].max, SlabsLayout::lower_centre + SlabsLayout::half);
+  EXPECT_GT(slabs[0].min.y, slabs[1].max.y);   // one above the other
+  EXPECT_EQ(s.light.position, SlabsLayout::light_position);
+  EXPECT_EQ(s.light.radius, SlabsLayout::light_radius);
+  const glm::vec3 L = s.light.position;
+  auto floor_x = [&](float x, float y) { return L.x + (x - L.x) * L.y / (L.y - y); };
+  EXPECT_NEAR(floor_x(SlabsLayout::upper_centre.x + SlabsLayout::half.x, SlabsLayout::upper_centre.y),
+              floor_x(SlabsLayout::lower_centre.x + SlabsLayout::half.x, SlabsLayout::lower_centre.y), 1e-5f);
+  // Offset in z: each slab covers z the other does not.
+  EXPECT_LT(slabs[0].min.z, slabs[1].min.z);
+  EXPECT_LT(slabs[0].max.z, slabs[1].max.z);
+}
+
 TEST(Builtin, ShapesIsTheDefaultScene) {
   const Scene a = make_builtin_scene("shapes"), b = make_default_scene();
   EXPECT_EQ(b.name, "default");
@@ -159,6 +184,7 @@ TEST(Builtin, RefusesUnknownNamesAndBadResolutions) {
   EXPECT_NE(message([] { make_builtin_scene("bunny", 4); }).find("must be in 64..3674"), std::string::npos);
   EXPECT_NE(message([] { make_builtin_scene("bunny", 5000); }).find("must be in 64..3674"), std::string::npos);
   EXPECT_NE(message([] { make_builtin_scene("boxes", 4); }).find("no resolution"), std::string::npos);
+  EXPECT_NE(message([] { make_builtin_scene("slabs", 4); }).find("no resolution"), std::string::npos);
   EXPECT_NE(message([] { load_scene("teapot"); }).find("teapot: unknown scene: expected bunny|"), std::string::npos);
   EXPECT_NE(message([] { load_scene("model.obj"); }).find("PATH.gltf|PATH.glb"), std::string::npos);
 }
