@@ -4,6 +4,7 @@
 #include "app/bench_sweep.h"
 #include "app/bench_skips.h"
 #include "app/bench_lod.h"
+#include "app/bench_large_lights.h"
 #include "app/table.h"
 
 #include <algorithm>
@@ -26,7 +27,7 @@
 namespace penumbra::app {
 
 const std::vector<std::string>& sweep_blocks() {
-  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2", "skips", "lod"};
+  static const std::vector<std::string> k = {"knobs", "scene-light", "res-threads", "growth-tris", "growth-px", "table-5.1", "table-5.2", "skips", "lod", "large-lights"};
   return k;
 }
 
@@ -732,9 +733,32 @@ int sweep_command(const SweepOptions& o) {
   // The lod block (app/bench_lod.h) compares frames, not sweep rows: on its own as well.
   const bool skips = o.blocks.empty() || std::find(o.blocks.begin(), o.blocks.end(), "skips") != o.blocks.end();
   const bool lod = o.blocks.empty() || std::find(o.blocks.begin(), o.blocks.end(), "lod") != o.blocks.end();
-  const bool sweep = o.blocks.empty() ||
-                     std::any_of(o.blocks.begin(), o.blocks.end(), [](const std::string& b) { return b != "skips" && b != "lod"; });
+  // The large-lights block (app/bench_large_lights.h) compares frames with their own truths, on
+  // its own too, and only when named: it traces two truths per light (64 at 1024 rays in the
+  // full mode), more than the rest of a --quick run.
+  const bool large = std::find(o.blocks.begin(), o.blocks.end(), "large-lights") != o.blocks.end();
+  const bool sweep = o.blocks.empty() || std::any_of(o.blocks.begin(), o.blocks.end(), [](const std::string& b) {
+                       return b != "skips" && b != "lod" && b != "large-lights";
+                     });
   std::size_t failed = 0;
+  if (large) {
+    const LargeLightsResult lr = run_large_lights(o);
+    const std::vector<std::string> files = write_large_lights_outputs(o, lr);
+    std::size_t bad = 0;
+    for (const LargeLightRow& row : lr.rows)
+      if (!row.failure.empty()) {
+        ++bad;
+        std::fprintf(stderr, "penumbra: error: large-lights %s %s r/d %g %s failed: %s\n", row.scene.c_str(),
+                     row.shape == scene::LightShape::Rect ? "rect" : "sphere", row.ratio, row.algo.c_str(), row.failure.c_str());
+      }
+    std::printf("penumbra bench: large-lights block, %zu rows (%zu failed), %.0f s, load %s -> %s\n", lr.rows.size(), bad, lr.seconds,
+                lr.load_before.c_str(), lr.load_after.c_str());
+    for (const auto& f : files) std::printf("  wrote %s\n", f.c_str());
+    std::printf("  wrote %zu heat maps and %zu contact sheets under %s/large-lights/\n", lr.rows.size() - bad, lr.sheets.size(),
+                o.out_dir.c_str());
+    failed += bad;
+    if (!sweep && !skips && !lod) return failed ? 1 : 0;
+  }
   if (lod) {
     const LodResult lr = run_lod(o);
     const std::vector<std::string> files = write_lod_outputs(o, lr);

@@ -13,6 +13,10 @@
 //                the image is byte-identical (app/bench_skips.h; skips.csv, skips.md).
 //   lod          shadow-only silhouette LOD: the bunny casting with simplified meshes, its
 //                visibility error against the full caster (app/bench_lod.h; lod.csv, lod.md).
+//   large-lights wedges, PCSS and accumulation against the truth at light radius / caster
+//                distance 0.05 .. 0.5, sphere and rect, four scenes, with heat maps
+//                (app/bench_large_lights.h; large_lights.csv, large_lights.md, large-lights/).
+//                Only when named in --blocks (not in a run of every block).
 // A configuration that several blocks share runs once. The ground truth is computed once per
 // distinct input: it is a pure function of (scene, light, camera depth buffer, samples, seed),
 // so the cache key holds the scene instance, the resolution and a 64-bit hash of the depth

@@ -505,7 +505,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   bench->add_option("--out-dir", ba.out_dir, "Sweep outputs: sweep.csv, sweep.md, pareto.png, growth.csv, growth.png, tables.md")
       ->capture_default_str();
   bench->add_option("--font", ba.font, "TrueType font of the sweep's plot labels")->capture_default_str();
-  bench->add_option("--blocks", ba.blocks, "Sweep only these blocks (repeatable)")->check(CLI::IsMember(app::sweep_blocks()));
+  bench->add_option("--blocks", ba.blocks, "Sweep only these blocks (repeatable; large-lights runs only when named)")->check(CLI::IsMember(app::sweep_blocks()));
   bench->add_flag("--peer", ba.peer, "Time penumbra against Mesa llvmpipe (bench/penumbra_peer) in alternation; print the ratios");
   bench->add_option("--peer-exe", ba.peer_exe, "The peer program (default: bench/penumbra_peer next to penumbra)");
   bench->add_option("--peer-rounds", ba.peer_rounds, "--peer: rounds of alternation")->check(CLI::Range(1, 100))->capture_default_str();
