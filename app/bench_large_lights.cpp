@@ -152,7 +152,9 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
   std::vector<std::string> algos;
   for (const std::string& a : large_light_algorithms())
     if (o.algorithms.empty() || std::find(o.algorithms.begin(), o.algorithms.end(), a) != o.algorithms.end()) algos.push_back(a);
-  if (algos.empty()) return res;
+  if (algos.empty())
+    throw std::invalid_argument("large-lights: the block measures wedges, pcss and accum; --algo " + o.algorithms.front() +
+                                " leaves it no row");
 
   const std::vector<double>& ratios = large_light_ratios();
   const int shrink = std::max(1, w / 320);

@@ -60,7 +60,8 @@ struct LargeLightsResult {
 
 // Runs the block: o.width x o.height when set, else 320x240 (o.quick) or 640x480; 2 threads;
 // o.frames timed frames after a warm-up; truth rays o.truth_samples, else 256 (quick) or 1024.
-// Honours o.algorithms (rows of other algorithms are left out). Heat maps (max error 0.5, as
+// Honours o.algorithms (rows of other algorithms are left out; std::invalid_argument when that
+// leaves none or names an unknown algorithm). Heat maps (max error 0.5, as
 // shadows::write_error_heatmap) go to o.out_dir/large-lights/, with one contact sheet per scene
 // and light shape (rows: the ratios; columns: the truth's visibility, then each algorithm's
 // error). A row that fails is kept with its failure and the block goes on.

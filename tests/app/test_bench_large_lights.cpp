@@ -181,6 +181,8 @@ TEST(BenchLargeLights, RefusesAnUnknownAlgorithmAndKnowsTheBlock) {
   o.algorithms = {"nosuch"};
   o.log = nullptr;
   EXPECT_THROW(app::run_large_lights(o), std::invalid_argument);
+  o.algorithms = {"pcf"};   // known, but not one the block measures: no row at all
+  EXPECT_THROW(app::run_large_lights(o), std::invalid_argument);
   const auto& b = app::sweep_blocks();
   EXPECT_NE(std::find(b.begin(), b.end(), "large-lights"), b.end());
   o.algorithms = {};
