@@ -489,7 +489,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   RenderArgs ra;
   CLI::App* render = app.add_subcommand("render", "Render a scene to a PNG image");
-  render->add_option("--scene", ra.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  render->add_option("--scene", ra.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(render, ra.scene);
   render->add_option("--res", ra.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -514,7 +514,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   BenchArgs ba;
   CLI::App* bench = app.add_subcommand("bench", "Time one configuration (--algo; median of frames, with --truth its error), or without --algo sweep them all");
-  bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  bench->add_option("--scene", ba.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(bench, ba.scene);
   bench->add_option("--res", ba.res, "Output resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -530,7 +530,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   bench->add_option("--out-dir", ba.out_dir, "Sweep outputs: sweep.csv, sweep.md, pareto.png, growth.csv, growth.png, tables.md")
       ->capture_default_str();
   bench->add_option("--font", ba.font, "TrueType font of the sweep's plot labels")->capture_default_str();
-  bench->add_option("--blocks", ba.blocks, "Sweep only these blocks (repeatable)")->check(CLI::IsMember(app::sweep_blocks()));
+  bench->add_option("--blocks", ba.blocks, "Sweep only these blocks (repeatable; large-lights runs only when named)")->check(CLI::IsMember(app::sweep_blocks()));
   bench->add_flag("--peer", ba.peer, "Time penumbra against Mesa llvmpipe (bench/penumbra_peer) in alternation; print the ratios");
   bench->add_option("--peer-exe", ba.peer_exe, "The peer program (default: bench/penumbra_peer next to penumbra)");
   bench->add_option("--peer-rounds", ba.peer_rounds, "--peer: rounds of alternation")->check(CLI::Range(1, 100))->capture_default_str();
@@ -566,7 +566,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
 
   ExplainArgs ea;
   CLI::App* explain = app.add_subcommand("explain", "Why a pixel has its value: its history through every pass, and the technique's account");
-  explain->add_option("--scene", ea.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")
+  explain->add_option("--scene", ea.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")
       ->capture_default_str();
   add_scene_options(explain, ea.scene);
   explain->add_option("--res", ea.res, "Frame resolution WxH")->check(app::resolution_validator())->capture_default_str();
@@ -598,7 +598,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   InfoArgs ia;
   ia.scene.floor = "off";
   CLI::App* info = app.add_subcommand("info", "Describe a scene's meshes: triangles, welding, bounds, edges, closedness");
-  info->add_option("scene", ia.scene.scene, "bunny|sphere|torus|knot|fence|boxes|shapes or PATH.gltf|PATH.glb")->required();
+  info->add_option("scene", ia.scene.scene, "bunny|sphere|torus|knot|fence|boxes|slabs|shapes or PATH.gltf|PATH.glb")->required();
   add_scene_options(info, ia.scene);
   info->add_option("--format", ia.format, "Output format: text, or json (one object per mesh and line)")
       ->check(CLI::IsMember({"text", "json"}))
