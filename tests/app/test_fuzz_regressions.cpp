@@ -1,0 +1,76 @@
+// Regression tests of what the fuzz targets found (tests/fuzz/, bench/FUZZ.md): each rebuilds the
+// finding's input exactly (the values fuzz_technique prints with FUZZ_TECHNIQUE_VERBOSE=1, as C
+// hex floats) and checks the invariant it broke.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "app/stress_command.h"
+#include "scene/scene.h"
+#include "tests/support/hostile_meshes.h"
+
+using namespace penumbra;
+
+namespace {
+
+bool has_failure(const app::StressResult& r, const std::string& prefix, std::string* all) {
+  bool found = false;
+  for (const auto& f : r.failures) {
+    *all += f + "\n";
+    found = found || f.rfind(prefix, 0) == 0;
+  }
+  return found;
+}
+
+}  // namespace
+
+// fuzz_technique, 2026-12-25 (bench/FUZZ.md, finding 6, OPEN): a non-manifold fin and an open box
+// under a rect light, the volumes' far plane by depth clamp, near 0.01: the CPU and GS
+// extrusions of sv-zpass and sv-zfail differ in one stencil pixel (2 against 3 at pixel 0,6).
+// The fin's spine has six triangles (twelve with the two-sided copies); the geometry shader
+// emits side quads of that edge in both directions, which the CPU's edge multiplicity cancels
+// before drawing; the two quads' triangulations differ (the other diagonal), and at a pixel
+// where the volume grazes the floor one rounds to a depth in front of the floor and the other
+// behind it, so they do not cancel in the stencil. Disabled until the fix (opposite quads that
+// rasterize to the same fragments, or multiplicity in the GS path); the fuzz target skips
+// CPU = GS on such scenes until then.
+TEST(FuzzRegressions, DISABLED_TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
+  app::StressPoint pt;
+  pt.axis = pt.label = "fuzz";
+  pt.width = 24;
+  pt.height = 18;
+  pt.shadow_res = 256;
+  pt.samples = 4;
+  pt.sv_far = "clamp";
+  scene::Scene& s = pt.scene;
+  s.name = "fuzz";
+  s.objects.push_back(testing_support::hostile_floor());
+  scene::Object fin;
+  fin.mesh = testing_support::hostile_fin();
+  fin.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0x1p+0f, 0x1.4p+1f, 0x0p+0f));
+  s.objects.push_back(fin);
+  scene::Object box;
+  box.mesh = testing_support::hostile_box(true);
+  box.transform = glm::mat4(glm::vec4(0x1p-2f, 0, 0, 0), glm::vec4(0, 0x1p-2f, 0, 0), glm::vec4(0, 0, 0x1p-2f, 0),
+                            glm::vec4(0x1p-1f, 0x1.010624p-1f, -0x1p+1f, 0x1p+0f));
+  s.objects.push_back(box);
+  s.light.type = scene::LightType::Point;
+  s.light.shape = scene::LightShape::Rect;
+  s.light.position = {-0x1.8p+2f, 0x1.2p+3f, -0x1.8p+1f};
+  s.light.radius = 0x1.8p+0f;
+  s.light.size = {0x1.333334p+0f, 0x1.8p+2f};
+  s.light.direction = {0x1.263e86p-1f, -0x1.88535ep-1f, 0x1.263e86p-2f};
+  s.light.right = {-0x1.99999ap-1f, -0x1.333334p-1f, 0x0p+0f};
+  s.camera.eye = {0x1p+0f, 0x1.4p+3f, -0x1p+2f};
+  s.camera.target = {-0x1p+0f, 0x1p+0f, -0x1p+0f};
+  s.camera.near = 0x1.47ae14p-7f;
+  s.camera.far = 100.0f;
+  for (const char* algo : {"sv-zpass", "sv-zfail", "accum", "wedges"}) {
+    std::string all;
+    const app::StressResult r = app::run_stress_point(pt, algo, 2);
+    EXPECT_FALSE(has_failure(r, "cpu=gs:", &all)) << algo << ":\n" << all;
+    EXPECT_FALSE(has_failure(r, "determinism:", &all)) << algo << ":\n" << all;
+  }
+}
