@@ -120,8 +120,22 @@ void clip_triangle(const std::array<glm::vec4, 3>& p, const ClipConfig& c, Clipp
     cur ^= 1;
     if (n < 3) return;
   }
+  // Start the polygon at its lexicographically smallest vertex (x, y, z, w): the fan the draw
+  // builds from v[0] is then the same for a triangle and for the same triangle given in another
+  // order or reversed (Sutherland-Hodgman's output starts wherever the input order led it), so
+  // both rasterize to the same fragments (see setup_triangle).
+  const auto& r = buf[cur];
+  auto less = [](const glm::vec4& a, const glm::vec4& b) {
+    if (a.x != b.x) return a.x < b.x;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.z != b.z) return a.z < b.z;
+    return a.w < b.w;
+  };
+  int first = 0;
+  for (int i = 1; i < n; ++i)
+    if (less(r[i].position, r[first].position)) first = i;
   out.count = n;
-  for (int i = 0; i < n; ++i) out.v[i] = buf[cur][i];
+  for (int i = 0; i < n; ++i) out.v[i] = r[(first + i) % n];
 }
 
 bool clip_line(const glm::vec4& a, const glm::vec4& b, const ClipConfig& c, float& t0, float& t1) {

@@ -59,8 +59,24 @@ SetupResult setup_triangle(const WindowVertex w[3], std::int64_t facing_area2, c
     case CullMode::FrontAndBack: return SetupResult::Culled;
   }
 
-  // Orient counter-clockwise so that the inside is E > 0 for every edge.
-  const std::uint8_t ord[3] = {0, static_cast<std::uint8_t>(area > 0 ? 1 : 2), static_cast<std::uint8_t>(area > 0 ? 2 : 1)};
+  // Orient counter-clockwise so that the inside is E > 0 for every edge, starting at the vertex
+  // with the smallest snapped (X, Y): the setup (and so every edge value, depth and weight the
+  // walk computes) is then a function of the three vertices alone, the same for any order they
+  // came in and for the reversed triangle (only the facing differs). Two copies of a triangle
+  // with opposite windings rasterize to bit-identical fragments, so a shadow volume's opposite
+  // side quads cancel in the stencil exactly.
+  std::uint8_t ord[3] = {0, static_cast<std::uint8_t>(area > 0 ? 1 : 2), static_cast<std::uint8_t>(area > 0 ? 2 : 1)};
+  int first = 0;
+  for (int k = 1; k < 3; ++k) {
+    const int a = ord[k], b = ord[first];
+    if (X[a] < X[b] || (X[a] == X[b] && Y[a] < Y[b])) first = k;
+  }
+  if (first != 0) {
+    const std::uint8_t r[3] = {ord[first], ord[(first + 1) % 3], ord[(first + 2) % 3]};
+    ord[0] = r[0];
+    ord[1] = r[1];
+    ord[2] = r[2];
+  }
   for (int k = 0; k < 3; ++k) {
     t.order[k] = ord[k];
     t.X[k] = X[ord[k]];

@@ -91,6 +91,30 @@ inline glm::vec4 extrude_to_infinity(const glm::vec3& p, const glm::vec4& light)
   return glm::vec4(p * light.w - glm::vec3(light), 0.0f);
 }
 
+// The side quad of a silhouette edge e0 -> e1 (the quad faces out of the volume when the edge
+// runs this way) as a 4-vertex strip. Its diagonal does not depend on the direction: the strip
+// is (e0, e0 at infinity, e1, e1 at infinity) when e0 comes first in (x, y, z) order, else
+// (e1, e0, e1 at infinity, e0 at infinity), the same two triangles as the quad of e1 -> e0
+// reversed. So the two quads of an edge used in both directions (a non-manifold edge, a fold
+// of a two-sided caster) rasterize to the same fragments with opposite facing and cancel in
+// the stencil exactly, as the CPU's edge multiplicity cancels them before drawing.
+inline bool before(const glm::vec3& a, const glm::vec3& b) {
+  if (a.x != b.x) return a.x < b.x;
+  if (a.y != b.y) return a.y < b.y;
+  return a.z < b.z;
+}
+template <class Emit, class End>
+void emit_side_quad(const glm::vec3& e0, const glm::vec3& e1, const glm::vec4& light, Emit&& emit, End&& end) {
+  if (before(e1, e0)) {
+    emit(glm::vec4(e1, 1.0f), false); emit(glm::vec4(e0, 1.0f), false);
+    emit(extrude_to_infinity(e1, light), false); emit(extrude_to_infinity(e0, light), false);
+  } else {
+    emit(glm::vec4(e0, 1.0f), false); emit(extrude_to_infinity(e0, light), false);
+    emit(glm::vec4(e1, 1.0f), false); emit(extrude_to_infinity(e1, light), false);
+  }
+  end();
+}
+
 // Which caps a volume gets. Z-fail needs both. Z-pass needs none on a closed caster, whose
 // visible surface hides its front cap anyway; a two-sided caster (DrawableObject::two_sided)
 // needs its front caps in z-pass too, because the side of it that faces the light may be the
@@ -103,7 +127,8 @@ inline bool has_back_cap(Caps c) { return (static_cast<unsigned>(c) & 2u) != 0; 
 // The volume geometry of one triangle with adjacency (world positions in the 6-index order
 // (v0, a01, v1, a12, v2, a20)), as triangle strips handed to `strip(first, count)` through
 // `emit(vertex, front_cap)`: nothing unless the triangle faces the light; else the front cap (if asked),
-// one quad per silhouette edge (report listing 4.3: e0, e0 at infinity, e1, e1 at infinity),
+// one quad per silhouette edge (report listing 4.3: e0, e0 at infinity, e1, e1 at infinity, or
+// the same quad from the other end: emit_side_quad),
 // and the back cap (if asked): the triangle at infinity, reversed so it faces out of the volume. Open
 // edges carry the triangle's own opposite vertex (scene/adjacency.h), so their "neighbour"
 // faces away and they always extrude: the volume of an open caster stays closed. An open
@@ -124,9 +149,7 @@ int extrude_triangle(std::span<const glm::vec3, 6> w, const glm::vec4& light, Ca
     const glm::vec3& e1 = w[static_cast<std::size_t>((2 * e + 2) % 6)];
     if (faces_light(e0, adj, e1, light)) continue;   // the neighbour faces the light too
     ++edges;
-    emit(glm::vec4(e0, 1.0f), false); emit(extrude_to_infinity(e0, light), false);
-    emit(glm::vec4(e1, 1.0f), false); emit(extrude_to_infinity(e1, light), false);
-    end();
+    emit_side_quad(e0, e1, light, emit, end);
   }
   if (has_back_cap(caps)) {
     emit(extrude_to_infinity(w[0], light), false); emit(extrude_to_infinity(w[4], light), false);

@@ -162,10 +162,8 @@ std::size_t extrude_volume_from_edges(const DrawableObject& o, const glm::vec4& 
     }
     if (m == 0) continue;
     const std::uint32_t e0 = o.edges.ends[2 * k + (m > 0 ? 0 : 1)], e1 = o.edges.ends[2 * k + (m > 0 ? 1 : 0)];
-    for (int r = 0; r < std::abs(m); ++r) {
-      sink.emit(at(e0), false); sink.emit(inf(e0), false); sink.emit(at(e1), false); sink.emit(inf(e1), false);
-      sink.end();
-    }
+    for (int r = 0; r < std::abs(m); ++r)
+      shaders::emit_side_quad(world[e0], world[e1], light, [&](const glm::vec4& v, bool cap) { sink.emit(v, cap); }, [&] { sink.end(); });
     silhouettes += static_cast<std::size_t>(std::abs(m));
   }
   return silhouettes;

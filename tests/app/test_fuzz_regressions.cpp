@@ -26,17 +26,16 @@ bool has_failure(const app::StressResult& r, const std::string& prefix, std::str
 
 }  // namespace
 
-// fuzz_technique, 2026-12-25 (bench/FUZZ.md, finding 6, OPEN): a non-manifold fin and an open box
-// under a rect light, the volumes' far plane by depth clamp, near 0.01: the CPU and GS
-// extrusions of sv-zpass and sv-zfail differ in one stencil pixel (2 against 3 at pixel 0,6).
-// The fin's spine has six triangles (twelve with the two-sided copies); the geometry shader
-// emits side quads of that edge in both directions, which the CPU's edge multiplicity cancels
-// before drawing; the two quads' triangulations differ (the other diagonal), and at a pixel
-// where the volume grazes the floor one rounds to a depth in front of the floor and the other
-// behind it, so they do not cancel in the stencil. Disabled until the fix (opposite quads that
-// rasterize to the same fragments, or multiplicity in the GS path); the fuzz target skips
-// CPU = GS on such scenes until then.
-TEST(FuzzRegressions, DISABLED_TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
+// fuzz_technique, 2026-12-25 (bench/FUZZ.md, finding 6): a non-manifold fin and an open box under
+// a rect light, the volumes' far plane by depth clamp, near 0.01: the CPU and GS extrusions of
+// sv-zpass and sv-zfail differed in one stencil pixel (2 against 3 at pixel 0,6). The geometry
+// shader emits the fin spine's side quads in both directions, which the CPU's edge multiplicity
+// cancels before drawing; the two quads were split along different diagonals and, where the
+// volume grazes the floor, one rounded in front of it and the other behind. Fixed: side quads
+// keep one diagonal whatever their direction (shaders::emit_side_quad), and a triangle
+// rasterizes to the same fragments in any vertex order or winding (clip_triangle,
+// setup_triangle; RasterSymmetry.EveryVertexOrderAndWindingGivesTheSameFragments).
+TEST(FuzzRegressions, TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
   app::StressPoint pt;
   pt.axis = pt.label = "fuzz";
   pt.width = 24;

@@ -8,8 +8,7 @@
 //   finite       no NaN / Inf in the visibility, radiance and depth buffers (design contract 3)
 //   range        visibility and depth in [0, 1]
 //   determinism  every buffer byte-identical at 1, 2 and 3 threads (contract 1)
-//   cpu=gs       the CPU and geometry-shader extrusions bit-identical (volumes, accum, wedges),
-//                on scenes without non-manifold or misoriented caster edges (finding 6, below)
+//   cpu=gs       the CPU and geometry-shader extrusions bit-identical (volumes, accum, wedges)
 //   zpass=zfail  z-pass's stencil mask equal to z-fail's where the eye and its near rectangle lie
 //                outside every volume
 //   threw        no exception: the scene is valid by construction.
@@ -31,7 +30,6 @@
 #include "app/render_algo.h"
 #include "app/stress_command.h"
 #include "scene/mesh.h"
-#include "scene/prepare.h"
 #include "scene/scene.h"
 #include "tests/support/hostile_meshes.h"
 
@@ -115,22 +113,7 @@ app::StressPoint decode(FuzzedDataProvider& d) {
   return pt;
 }
 
-// Whether a caster has an edge of more than two triangles or two triangles running it the same
-// way: there the geometry shader emits opposite side quads that the CPU's edge multiplicity
-// cancels before drawing, and the two triangulations can round differently at a grazing pixel
-// (bench/FUZZ.md, finding 6, open; FuzzRegressions.DISABLED_TechniqueFinAndOpenBoxDepthClampCpuEqualsGs).
-// Until that is fixed, CPU = GS is checked on the other scenes only.
-bool has_fold(const scene::Scene& s) {
-  for (const auto& o : s.objects) {
-    if (!o.casts_shadow) continue;
-    const scene::MeshInfo info = scene::describe(o);
-    if (info.edges.nonmanifold_edges > 0 || info.edges.misoriented_edges > 0) return true;
-  }
-  return false;
-}
-
-bool is_invariant(const std::string& failure, bool fold) {
-  if (fold && failure.rfind("cpu=gs:", 0) == 0) return false;
+bool is_invariant(const std::string& failure) {
   for (const char* k : {"finite:", "range:", "determinism:", "cpu=gs:", "zpass=zfail:", "threw:"})
     if (failure.rfind(k, 0) == 0) return true;
   return false;
@@ -162,12 +145,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         for (const auto& v : o.mesh.positions) std::fprintf(stderr, "    {%a, %a, %a}\n", v.x, v.y, v.z);
     }
   }
-  const bool fold = has_fold(pt.scene);
   for (const std::string& algo : app::algorithm_names()) {
     const app::StressResult r = app::run_stress_point(pt, algo, 2);
     for (const std::string& f : r.failures) {
       if (verbose()) std::fprintf(stderr, "  %s: %s\n", algo.c_str(), f.c_str());
-      if (is_invariant(f, fold)) {
+      if (is_invariant(f)) {
         std::fprintf(stderr, "fuzz_technique: %s broke an invariant: %s\n", algo.c_str(), f.c_str());
         __builtin_trap();
       }

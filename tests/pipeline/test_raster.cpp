@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <optional>
 #include <random>
@@ -1259,4 +1260,48 @@ TEST(RasterRecord, LateTestsDiscardAndStencilFail) {
   for (std::uint32_t i = 0; i < 4; ++i) EXPECT_EQ(rec.fragments[i].primitive_id, i);
   EXPECT_EQ(fb.stencil(12, 30), 1);
   EXPECT_NEAR(fb.depth(12, 30), 0.5f, 1e-7f);
+}
+
+// A triangle given in any of its six vertex orders (three rotations, each reversed) rasterizes
+// to the same pixels with bit-identical depths, only the facing flipping with the winding:
+// clipped or not, vertices at infinity (w = 0) included. This is what lets a shadow volume's two
+// opposite side quads of one edge cancel in the stencil exactly (clip_triangle starts the
+// polygon at its smallest vertex, setup_triangle at its smallest snapped vertex).
+TEST(RasterSymmetry, EveryVertexOrderAndWindingGivesTheSameFragments) {
+  std::mt19937 rng(20261225u);
+  std::uniform_real_distribution<float> u(-1.5f, 1.5f);
+  const Viewport vp{0, 0, 64, 48};
+  RasterState rs;
+  rs.depth_clamp = false;
+  int compared = 0, clipped = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::array<glm::vec4, 3> p;
+    for (auto& v : p) {
+      const float w = trial % 3 == 0 ? 1.0f : (rng() % 4 == 0 ? 0.0f : 0.2f + std::fabs(u(rng)) * 2.0f);
+      v = glm::vec4(u(rng) * (w == 0.0f ? 1.0f : w), u(rng) * (w == 0.0f ? 1.0f : w), u(rng) * (w == 0.0f ? 1.0f : w), w);
+    }
+    const int orders[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1}, {0, 2, 1}, {2, 1, 0}, {1, 0, 2}};
+    std::vector<RasterFragment> ref;
+    for (int o = 0; o < 6; ++o) {
+      const std::array<glm::vec4, 3> q = {p[orders[o][0]], p[orders[o][1]], p[orders[o][2]]};
+      std::vector<RasterFragment> f = rasterize_triangle(q, vp, rs);
+      std::sort(f.begin(), f.end(), [](const RasterFragment& a, const RasterFragment& b) { return a.y != b.y ? a.y < b.y : a.x < b.x; });
+      if (o == 0) {
+        ref = f;
+        if (!ref.empty()) ++compared;
+        if (!ref.empty() && (p[0].w <= 0.0f || p[1].w <= 0.0f || p[2].w <= 0.0f)) ++clipped;
+        continue;
+      }
+      ASSERT_EQ(f.size(), ref.size()) << "trial " << trial << " order " << o;
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        ASSERT_EQ(f[i].x, ref[i].x) << "trial " << trial << " order " << o;
+        ASSERT_EQ(f[i].y, ref[i].y) << "trial " << trial << " order " << o;
+        ASSERT_EQ(std::memcmp(&f[i].depth, &ref[i].depth, sizeof(float)), 0)
+            << "trial " << trial << " order " << o << " pixel " << f[i].x << "," << f[i].y << ": " << f[i].depth << " vs " << ref[i].depth;
+        ASSERT_EQ(f[i].front_facing, o < 3 ? ref[i].front_facing : !ref[i].front_facing) << "trial " << trial << " order " << o;
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(clipped, 200) << "triangles through the clip minimum (vertices at infinity) among them";
 }
