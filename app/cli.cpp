@@ -115,6 +115,7 @@ struct StressArgs {
   std::string format = "text";
   std::string dump;
   std::optional<double> time_limit;   // seconds per (point, algorithm); unset: 30 quick, 120 full
+  std::string assets;                 // --assets DIR: every glTF file under DIR instead of the matrix
 };
 
 struct ExplainArgs {
@@ -423,9 +424,10 @@ int run_stress(const StressArgs& a, const std::string& command) {
   o.algos = a.algos;
   o.dump_dir = a.dump;
   o.time_limit_s = a.time_limit;
+  o.assets = a.assets;
   o.progress = [](const std::string& line) { std::fprintf(stderr, "penumbra stress: %s\n", line.c_str()); };
   const app::StressReport r = app::run_stress(o);
-  std::string md = app::stress_markdown(r, command);
+  std::string md = a.assets.empty() ? app::stress_markdown(r, command) : app::assets_markdown(r, command);
   const std::string load = app::load_average();
   const std::time_t now = std::time(nullptr);
   char date[32] = {};
@@ -550,6 +552,10 @@ int penumbra::app::run_cli(int argc, char** argv) {
   stress->add_option("--algo", sa.algos, "Restrict to these algorithms (repeatable)")->check(CLI::IsMember(app::algorithm_names()));
   stress->add_option("--format", sa.format, "Standard output: text (failures and a summary) or json (one object per run)")
       ->check(CLI::IsMember({"text", "json"}))->capture_default_str();
+  stress->add_option("--assets", sa.assets,
+                     "Instead of the matrix, every glTF file under DIR (.gltf, .glb) that loads, at 320x240, through every "
+                     "algorithm and the same invariants (no truth, no studies); write the report with --out (e.g. bench/ASSETS.md)")
+      ->type_name("DIR");
   stress->add_option("--dump", sa.dump, "Also write every main render as PNGs (colour, stencil, visibility) into this folder");
   stress->add_option("--time-limit", sa.time_limit,
                      "Seconds each (point, algorithm) may take before it fails, scaled up with the pixels beyond 1001x733 "

@@ -26,6 +26,8 @@
 
 #include "app/bench_command.h"
 #include "pipeline/image_io.h"
+#include "scene/error.h"
+#include "scene/load.h"
 #include "scene/procedural.h"
 #include "shaders/shadow_volume_shaders.h"
 #include "shadows/area_light.h"
@@ -728,6 +730,38 @@ StressResult run_coverage_point(const StressPoint& pt, int threads) {
   return run_coverage(pt, ps, threads, false);
 }
 
+std::vector<StressPoint> asset_points(const std::string& dir, std::vector<std::string>* refused) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(dir)) throw std::invalid_argument("stress --assets: '" + dir + "' is not a folder");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir, fs::directory_options::skip_permission_denied)) {
+    if (!e.is_regular_file()) continue;
+    std::string ext = e.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".gltf" || ext == ".glb") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<StressPoint> pts;
+  for (const fs::path& f : files) {
+    const std::string rel = fs::relative(f, dir).generic_string();
+    StressPoint pt;
+    try {
+      pt.scene = scene::load_scene(f.string(), scene::SceneOptions{});
+    } catch (const std::exception& e) {
+      if (refused) refused->push_back(e.what());   // the loader's message names the file
+      continue;
+    }
+    pt.axis = "asset";
+    pt.label = rel;
+    pt.width = 320;
+    pt.height = 240;
+    pt.truth = false;
+    pt.depth_limit = true;
+    pts.push_back(std::move(pt));
+  }
+  return pts;
+}
+
 StressReport run_stress(const StressOptions& o) {
   const auto start = Clock::now();
   const std::vector<std::string> algos = selected_algos(o);
@@ -737,7 +771,7 @@ StressReport run_stress(const StressOptions& o) {
   StressReport rep;
   dump_dir() = o.dump_dir;
   if (!o.dump_dir.empty()) std::filesystem::create_directories(o.dump_dir);
-  const std::vector<StressPoint> pts = stress_matrix(o.quick);
+  const std::vector<StressPoint> pts = o.assets.empty() ? stress_matrix(o.quick) : asset_points(o.assets, &rep.refused);
   rep.points = static_cast<int>(pts.size());
   for (const auto& pt : pts) {
     const auto t0 = Clock::now();
@@ -754,7 +788,7 @@ StressReport run_stress(const StressOptions& o) {
                  (f ? std::to_string(f) + " failures" : std::string("ok")) + " (" + fmt("%.1f", ms_since(t0) / 1000.0) + " s)");
     }
   }
-  if (o.studies) {
+  if (o.studies && o.assets.empty()) {
     if (limit > 0.0) watchdog().arm("studies", o.quick ? 120.0 : 900.0);
     auto has = [&](const char* a) { return std::find(algos.begin(), algos.end(), a) != algos.end(); };
     if (has("shadowmap")) rep.studies.push_back(acne_study(o.quick, o.threads));
@@ -790,6 +824,55 @@ void md_table(std::ostringstream& o, const std::vector<std::string>& header, con
   o << t.markdown();
 }
 }  // namespace
+
+std::string assets_markdown(const StressReport& r, const std::string& command) {
+  std::ostringstream o;
+  o << "# Real assets (issue 22)\n\n";
+  o << "Made by `" << command << "`: " << r.points << " files loaded, " << r.refused.size() << " refused, " << r.results.size()
+    << " (file, check) runs, " << r.failures() << " invariant failures, " << fmt("%.0f", r.seconds) << " s.\n\n";
+  o << "Every glTF file that loads, at 320x240 with its own camera and light (a floor and a light added when it has none), "
+       "through every algorithm (app/stress_command.h): no NaN/Inf in visibility, radiance and depth; visibility and depth "
+       "in [0, 1]; all buffers byte-identical at 1, 2 and 3 threads; CPU = GS extrusion (sv-*, accum, wedges); closed "
+       "casters watertight; a time limit per (file, algorithm). z-pass against z-fail is reported, not failed: real files' "
+       "near planes make it the depth-precision limit of issue 22. Each cell: ok and the main render's time, the notes, or "
+       "the failures.\n\n";
+  std::vector<std::string> algos, files;
+  std::map<std::pair<std::string, std::string>, const StressResult*> at;
+  for (const auto& x : r.results) {
+    if (std::find(files.begin(), files.end(), x.label) == files.end()) files.push_back(x.label);
+    if (x.algo != "coverage" && std::find(algos.begin(), algos.end(), x.algo) == algos.end()) algos.push_back(x.algo);
+    at[{x.label, x.algo}] = &x;
+  }
+  std::vector<std::string> header = {"file", "coverage"};
+  header.insert(header.end(), algos.begin(), algos.end());
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : files) {
+    std::vector<std::string> row = {"`" + f + "`"};
+    for (const std::string& a : std::vector<std::string>{"coverage"}) {
+      const auto it = at.find({f, a});
+      row.push_back(it == at.end() ? "" : cell(*it->second));
+    }
+    for (const auto& a : algos) {
+      const auto it = at.find({f, a});
+      if (it == at.end()) {
+        row.emplace_back();
+        continue;
+      }
+      const StressResult& x = *it->second;
+      std::string c = x.ok() ? fmt("ok %.0f ms", x.ms) : cell(x);
+      if (x.ok())
+        for (const auto& n : x.notes) c += "; " + n;
+      row.push_back(c);
+    }
+    rows.push_back(row);
+  }
+  md_table(o, header, rows);
+  if (!r.refused.empty()) {
+    o << "\n## Refused by the loader\n\n";
+    for (const auto& f : r.refused) o << "- " << f << "\n";
+  }
+  return o.str();
+}
 
 std::string stress_markdown(const StressReport& r, const std::string& command) {
   std::ostringstream o;

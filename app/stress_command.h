@@ -47,6 +47,12 @@ struct StressOptions {
   bool studies = true;                  // acne / wedge light size / depth precision tables
   std::function<void(const std::string&)> progress;   // one line per point, optional
   std::string dump_dir;                 // non-empty: PNGs of every main render (colour, stencil, visibility)
+  // `penumbra stress --assets DIR`: instead of the matrix, every glTF file under DIR (.gltf and
+  // .glb, recursively, in path order) that loads, at 320x240 with the file's own camera and
+  // light (a floor and a light added when it has none: scene::FloorMode::Auto), through every
+  // algorithm and the same invariants; no truth and no studies. Real files' tiny near planes
+  // are the known depth-precision limit of z-pass against z-fail (issue 22), reported, not failed.
+  std::string assets;
 };
 
 // One point of the matrix.
@@ -87,6 +93,7 @@ struct StressTable {
 
 struct StressReport {
   std::vector<StressResult> results;
+  std::vector<std::string> refused;     // --assets: the files that did not load, with the loader's reason
   std::vector<StressTable> studies;
   double seconds = 0.0;
   int points = 0;
@@ -95,6 +102,10 @@ struct StressReport {
 
 // The points of the matrix (quick: the reduced form).
 std::vector<StressPoint> stress_matrix(bool quick);
+// The points of `penumbra stress --assets DIR` (StressOptions::assets): one per file that loads,
+// labelled by its path under DIR; the files that do not load go to `refused` with the reason.
+// Throws std::invalid_argument when DIR is not a folder.
+std::vector<StressPoint> asset_points(const std::string& dir, std::vector<std::string>* refused);
 
 // Runs one point through one algorithm and checks its invariants (threads: the main render).
 // time_limit_s > 0: a "time:" failure past it and a watchdog at 4x (at least 60 s) that aborts
@@ -108,6 +119,8 @@ StressReport run_stress(const StressOptions& o);
 // The report: Markdown (bench/STRESS.md), text (failures and a summary), JSON (one object per
 // result and line, then a summary line).
 std::string stress_markdown(const StressReport& r, const std::string& command);
+// The report of `stress --assets` (bench/ASSETS.md): a row per file, a column per algorithm.
+std::string assets_markdown(const StressReport& r, const std::string& command);
 std::string stress_text(const StressReport& r);
 std::string stress_json(const StressReport& r);
 

@@ -13,7 +13,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <string>
+#include <vector>
+
 #include "app/stress_command.h"
+#include "tests/scene/gltf_builder.h"
 #include "scene/procedural.h"
 
 using namespace penumbra;
@@ -212,4 +217,31 @@ TEST(StressReport, FormatsNameEveryRunAndFailure) {
     }
   }
   EXPECT_EQ(lines, 3);
+}
+
+// `penumbra stress --assets DIR`: every glTF file under the folder that loads becomes a point
+// (labelled by its path there, in path order, at 320x240 without truth), the others are listed
+// with the loader's reason; the invariants hold on the loaded one; a missing folder is refused.
+TEST(StressAssets, EveryFileThatLoadsIsAPointAndTheOthersAreListedWithTheirReason) {
+  penumbra::testing::ScratchDir dir;
+  std::filesystem::create_directories(dir / "sub");
+  penumbra::testing::quad_file().write_glb(dir.path() / "sub", "quad");
+  penumbra::testing::write_text(dir / "broken.gltf", "{ \"asset\": { \"version\": \"2.0\" }, \"meshes\": [ { \"primitives\": [ { \"attributes\": { \"POSITION\": 7 } } ] } ] }");
+  std::vector<std::string> refused;
+  const std::vector<app::StressPoint> pts = app::asset_points(dir.path().string(), &refused);
+  ASSERT_EQ(pts.size(), 1u);
+  EXPECT_EQ(pts[0].label, "sub/quad.glb");
+  EXPECT_EQ(pts[0].axis, "asset");
+  EXPECT_EQ(pts[0].width, 320);
+  EXPECT_FALSE(pts[0].truth);
+  ASSERT_EQ(refused.size(), 1u);
+  EXPECT_NE(refused[0].find("broken.gltf: "), std::string::npos) << refused[0];
+  EXPECT_NE(refused[0].find("7"), std::string::npos) << "the reason names the accessor: " << refused[0];
+  for (const char* algo : {"pcf", "sv-zfail", "wedges"}) {
+    const app::StressResult r = app::run_stress_point(pts[0], algo, 2);
+    std::string all;
+    for (const auto& f : r.failures) all += f + "\n";
+    EXPECT_TRUE(r.ok()) << algo << ":\n" << all;
+  }
+  EXPECT_THROW((void)app::asset_points((dir / "none").string(), nullptr), std::invalid_argument);
 }
