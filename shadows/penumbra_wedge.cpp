@@ -10,6 +10,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 #include <glm/trigonometric.hpp>
 
+#include "pipeline/draw_profile.h"
 #include "shadows/frame_skeleton.h"
 #include "shadows/shadow_map.h"
 #include "shadows/wedge_culling.h"
@@ -423,9 +424,27 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
 
 void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                                     const PenumbraWedgeSettings& cfg, const FrameOptions& o, PassTimes& t) {
+  const WedgeLightPart whole{light, 1.0f};
+  render_impl(p, fb, s, light, std::span<const WedgeLightPart>(&whole, 1), false, cfg, o, t);
+}
+
+void PenumbraWedgeTechnique::render_parts(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                                          std::span<const WedgeLightPart> parts, const PenumbraWedgeSettings& cfg,
+                                          const FrameOptions& o, PassTimes& t) {
+  if (parts.empty()) throw std::invalid_argument("penumbra wedges: a split light needs at least one part");
+  for (const WedgeLightPart& part : parts)
+    if (!(part.weight >= 0.0f && part.weight <= 1.0f))
+      throw std::invalid_argument("penumbra wedges: a part's weight must be in [0, 1], got " + std::to_string(part.weight));
+  render_impl(p, fb, s, light, parts, true, cfg, o, t);
+}
+
+void PenumbraWedgeTechnique::render_impl(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                                         std::span<const WedgeLightPart> parts, bool split, const PenumbraWedgeSettings& cfg,
+                                         const FrameOptions& o, PassTimes& t) {
   validate(cfg);
   FrameSkeleton f(p, fb, o, t, kVisibility | kRadiance | kDepth, "penumbra wedges", true);
   stats_ = {};
+  split_ = split;
   const CameraMatrices cam = f.camera(s.camera, true);
 
   const bool scaled = cfg.visibility_scale < 1.0f;
@@ -451,17 +470,42 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
   const float aspect = static_cast<float>(o.width) / static_cast<float>(o.height);
   eye_margin_ = 1.01f * s.camera.near * std::sqrt(1.0f + tan_half * tan_half * (1.0f + aspect * aspect));
 
-  f.pass("umbra", [&] { umbra_pass(p, *vf, s, light, cam, cfg); });
-  if (scaled) f.show_buffer("umbra", "reduced visibility buffer", *vf);
-  f.pass("wedges", [&] {
-    wedge_passes(p, *vf, s, light, cam, cfg);
-    raw_ = vf->color(1).floats();
-  });
-  if (scaled) f.show_buffer("wedges", "reduced visibility buffer", *vf);
+  // Per part its umbra and its wedges, with the part as the light (one part, the whole light,
+  // unless split); a split frame adds each part's clamped, weighted visibility to the sum
+  // after its wedges. A multiply by the weight and an add per pixel, each pixel on its own: the
+  // fixed-function equivalent is a full-screen ONE + ONE blend of the part's buffer.
+  double umbra_ms = 0.0, wedges_ms = 0.0;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const AreaLight& part = parts[k].light;
+    f.time_into(umbra_ms, "umbra", [&] { umbra_pass(p, *vf, s, part, cam, cfg); });
+    if (scaled) f.show_buffer("umbra", "reduced visibility buffer", *vf);
+    f.time_into(wedges_ms, "wedges", [&] {
+      wedge_passes(p, *vf, s, part, cam, cfg);
+      raw_ = vf->color(1).floats();
+      if (split) {
+        const float w = parts[k].weight;
+        if (k == 0) accumulated_.assign(raw_.size(), 0.0f);
+        const std::size_t row = static_cast<std::size_t>(vis_w_);
+        p.parallel_for(
+            static_cast<std::size_t>(vis_h_),
+            [&](std::size_t y) {
+              for (std::size_t i = y * row; i < (y + 1) * row; ++i) {
+                const float term = w * std::clamp(raw_[i], 0.0f, 1.0f);
+                accumulated_[i] = k == 0 ? term : accumulated_[i] + term;
+              }
+            },
+            draw_profile::kCopy);
+      }
+    });
+    if (scaled) f.show_buffer("wedges", "reduced visibility buffer", *vf);
+  }
+  f.add_pass("umbra", umbra_ms);
+  f.add_pass("wedges", wedges_ms);
+  const std::vector<float>& lit_input = lit_visibility();
 
   f.pass("lit", [&] {
     WedgeLitFS fs;
-    fs.visibility = raw_.data();
+    fs.visibility = lit_input.data();
     fs.vis_w = vf->width();
     fs.vis_h = vf->height();
     fs.filtered = scaled;
@@ -484,6 +528,102 @@ void PenumbraWedgeTechnique::render(Pipeline& p, Framebuffer& fb, const Prepared
   });
 }
 
+void add_wedge_stats(FrameStats& out, const PenumbraWedgeStats& w) {
+  out.add("silhouette_edges", static_cast<double>(w.silhouette_edges));
+  out.add("wedges", static_cast<double>(w.wedges));
+  out.add("wedges_near_eye", static_cast<double>(w.wedges_near_eye));
+  out.add("wedges_clamped", static_cast<double>(w.wedges_clamped));
+  out.add("wedge_triangles", static_cast<double>(w.wedge_triangles));
+  out.add("wedge_fragments", static_cast<double>(w.wedge_fragments));
+  out.add("wedge_fragments_shaded", static_cast<double>(w.wedge_fragments_shaded));
+  out.add("culled_casters", static_cast<double>(w.culled_casters));
+}
+
+// The umbra's count (1 minus the volume faces the part centre's ray crossed), then each wedge's
+// signed coverage added in the order the blend added it, then the clamp; split, the weighted sum.
+PixelAccount wedge_account(const PixelHistory& h, const PreparedScene& s, float visibility_scale,
+                           std::span<const WedgeLightPart> parts) {
+  PixelAccount a;
+  const bool split = !parts.empty();
+  struct Part {
+    float umbra = 1.0f, raw = 1.0f;
+    int faces = 0, wedges = 0;
+  };
+  std::vector<Part> seen;
+  auto prefix = [&] { return split ? "part " + std::to_string(seen.size()) + ": " : std::string(); };
+  for (const auto& st : h.target_steps(1, s)) {
+    if (st.pass == "umbra") {
+      if (!st.fragment || seen.empty()) seen.emplace_back();   // each umbra pass begins with its clear
+      Part& part = seen.back();
+      part.umbra = part.raw = st.value;
+      if (st.fragment) {
+        ++part.faces;
+        a.lines.push_back(prefix() + "umbra: volume face of " + st.what);
+      } else {
+        a.lines.push_back(prefix() + "umbra: " + st.what);
+      }
+    } else if (st.pass == "wedges" && st.fragment && !seen.empty()) {
+      Part& part = seen.back();
+      ++part.wedges;
+      part.raw = st.value;
+      a.lines.push_back(prefix() + "wedges: the wedge of " + st.what.substr(0, st.what.find(',')) +
+                        (st.draw->info.geometry_shader ? " (geometry shader)" : st.draw->source == DrawSource::Own ? " (CPU)" : "") +
+                        ", coverage " + float_text(st.fragment->outputs[1].x) + ": " + float_text(st.fragment->target_before[1].x) +
+                        " + " + float_text(st.fragment->outputs[1].x) + " = " + float_text(st.value));
+    }
+  }
+  if (seen.empty() && visibility_scale < 1.0f) {
+    a.lines.push_back("the umbra and wedge passes ran in the reduced visibility buffer (--visibility-scale " +
+                      float_text(visibility_scale) + "), which this account does not follow");
+    a.visibility = h.final_state.color[1] ? h.final_state.color[1]->x : 1.0f;
+    return a;
+  }
+  if (seen.empty()) seen.emplace_back();   // no umbra pass reached the pixel: the visibility as cleared
+  if (!split) {
+    const Part& part = seen.front();
+    a.lines.push_back("umbra value " + float_text(part.umbra) + " after " + std::to_string(part.faces) + " volume faces; " +
+                      std::to_string(part.wedges) + " wedge fragments bring it to " + float_text(part.raw));
+    a.visibility = std::clamp(part.raw, 0.0f, 1.0f);
+    a.lines.push_back("lit: visibility clamp(" + float_text(part.raw) + ", 0, 1) = " + float_text(a.visibility));
+    a.add("umbra", part.umbra);
+    a.add("umbra_faces", part.faces);
+    a.add("wedges", part.wedges);
+    a.add("raw", part.raw);
+    a.add("visibility", a.visibility);
+    return a;
+  }
+  if (seen.size() != parts.size()) {
+    a.lines.push_back("the pixel saw " + std::to_string(seen.size()) + " umbra passes for " + std::to_string(parts.size()) +
+                      " parts of the light, which this account cannot pair; the visibility buffer holds it");
+    a.visibility = h.final_state.color[1] ? h.final_state.color[1]->x : 1.0f;
+    return a;
+  }
+  // The sum as render_parts forms it: the first part's term, then + each next one's.
+  float sum = 0.0f;
+  int faces = 0, wedges = 0;
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    const Part& part = seen[k];
+    const float w = parts[k].weight, clamped = std::clamp(part.raw, 0.0f, 1.0f), term = w * clamped;
+    const float before = sum;
+    sum = k == 0 ? term : sum + term;
+    faces += part.faces;
+    wedges += part.wedges;
+    a.lines.push_back("part " + std::to_string(k + 1) + " of " + std::to_string(parts.size()) + ": umbra value " +
+                      float_text(part.umbra) + " after " + std::to_string(part.faces) + " volume faces, " +
+                      std::to_string(part.wedges) + " wedge fragments bring it to " + float_text(part.raw) + "; clamp " +
+                      float_text(clamped) + " x weight " + float_text(w) + " = " + float_text(term) + (k == 0 ? "" : ": " + float_text(before) + " + " + float_text(term)) +
+                      ", sum " + float_text(sum));
+  }
+  a.visibility = std::clamp(sum, 0.0f, 1.0f);
+  a.lines.push_back("lit: visibility clamp(" + float_text(sum) + ", 0, 1) = " + float_text(a.visibility));
+  a.add("parts", static_cast<double>(parts.size()));
+  a.add("umbra_faces", faces);
+  a.add("wedges", wedges);
+  a.add("sum", sum);
+  a.add("visibility", a.visibility);
+  return a;
+}
+
 namespace {
 
 // `--algo wedges`.
@@ -494,60 +634,10 @@ class WedgeTechnique final : public TechniqueWith<PenumbraWedgeSettings> {
   void prepare(const PreparedScene& s) override { light_ = area_light_from(s.light, caster_bounds(s).centre()); }
   void render(TechniqueFrame& f) override {
     tech_.render(f.pipeline, f.fb, f.scene, light_, settings(), f.options, f.times);
-    const PenumbraWedgeStats& w = tech_.stats();
-    f.stats.add("silhouette_edges", static_cast<double>(w.silhouette_edges));
-    f.stats.add("wedges", static_cast<double>(w.wedges));
-    f.stats.add("wedges_near_eye", static_cast<double>(w.wedges_near_eye));
-    f.stats.add("wedges_clamped", static_cast<double>(w.wedges_clamped));
-    f.stats.add("wedge_triangles", static_cast<double>(w.wedge_triangles));
-    f.stats.add("wedge_fragments", static_cast<double>(w.wedge_fragments));
-    f.stats.add("wedge_fragments_shaded", static_cast<double>(w.wedge_fragments_shaded));
-    f.stats.add("culled_casters", static_cast<double>(w.culled_casters));
+    add_wedge_stats(f.stats, tech_.stats());
   }
-
-  // The umbra's count (1 minus the volume faces the light centre's ray crossed), then each
-  // wedge's signed coverage added in the order the blend added it, then the lit pass's clamp.
   PixelAccount account(const PixelHistory& h, const PreparedScene& s) const override {
-    PixelAccount a;
-    const std::vector<PixelHistory::Step> steps = h.target_steps(1, s);
-    bool any_umbra = false;
-    float umbra = 1.0f, raw = 1.0f;
-    int faces = 0, wedges = 0;
-    for (const auto& st : steps) {
-      if (st.pass == "umbra") {
-        any_umbra = true;
-        umbra = raw = st.value;
-        if (st.fragment) {
-          ++faces;
-          a.lines.push_back("umbra: volume face of " + st.what);
-        } else {
-          a.lines.push_back("umbra: " + st.what);
-        }
-      } else if (st.pass == "wedges" && st.fragment) {
-        ++wedges;
-        raw = st.value;
-        a.lines.push_back("wedges: the wedge of " + st.what.substr(0, st.what.find(',')) +
-                          (st.draw->info.geometry_shader ? " (geometry shader)" : st.draw->source == DrawSource::Own ? " (CPU)" : "") +
-                          ", coverage " + float_text(st.fragment->outputs[1].x) + ": " + float_text(st.fragment->target_before[1].x) +
-                          " + " + float_text(st.fragment->outputs[1].x) + " = " + float_text(st.value));
-      }
-    }
-    if (!any_umbra && settings().visibility_scale < 1.0f) {
-      a.lines.push_back("the umbra and wedge passes ran in the reduced visibility buffer (--visibility-scale " +
-                        float_text(settings().visibility_scale) + "), which this account does not follow");
-      a.visibility = h.final_state.color[1] ? h.final_state.color[1]->x : 1.0f;
-      return a;
-    }
-    a.lines.push_back("umbra value " + float_text(umbra) + " after " + std::to_string(faces) + " volume faces; " +
-                      std::to_string(wedges) + " wedge fragments bring it to " + float_text(raw));
-    a.visibility = std::clamp(raw, 0.0f, 1.0f);
-    a.lines.push_back("lit: visibility clamp(" + float_text(raw) + ", 0, 1) = " + float_text(a.visibility));
-    a.add("umbra", umbra);
-    a.add("umbra_faces", faces);
-    a.add("wedges", wedges);
-    a.add("raw", raw);
-    a.add("visibility", a.visibility);
-    return a;
+    return wedge_account(h, s, settings().visibility_scale);
   }
 
  private:

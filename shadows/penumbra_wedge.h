@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -15,6 +16,7 @@
 #include "pipeline/draw.h"
 #include "shaders/penumbra_wedge_shaders.h"
 #include "shadows/area_light.h"
+#include "shadows/explain.h"
 #include "shadows/frame.h"
 #include "shadows/shadow_volume.h"
 #include "shadows/wedge_coverage.h"
@@ -94,6 +96,16 @@ std::size_t extrude_wedges_cpu(const DrawableObject& o, const shaders::WedgeSetu
 std::size_t extrude_umbra_cpu(const DrawableObject& o, const shaders::UmbraSetup& setup,
                               std::vector<shaders::UmbraMeshVertex>& out);
 
+// One part of a split light (shadows/wedges_split.h): the part as a light of its own (its own
+// centre, silhouette and wedges) and its share of the whole light's visibility.
+struct WedgeLightPart {
+  AreaLight light;
+  float weight = 1.0f;
+};
+
+// The wedge statistics as --stats keys (both wedge techniques).
+void add_wedge_stats(FrameStats& out, const PenumbraWedgeStats& w);
+
 class PenumbraWedgeTechnique {
  public:
   PenumbraWedgeTechnique();
@@ -109,7 +121,20 @@ class PenumbraWedgeTechnique {
   // The same with the area light given (the settings' light shape, radius and size are ignored).
   void render(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
               const PenumbraWedgeSettings& cfg, const FrameOptions& o, PassTimes& t);
+  // The light split into parts (shadows/wedges_split.h): the passes "umbra" and "wedges" run once
+  // per part with the part as the light, and after each part's wedges its visibility, clamped to
+  // [0, 1] and times its weight, is added to the accumulated visibility (the first part's term,
+  // then + each next part's, in part order: the same float operations at every pixel, on any
+  // thread). The lit pass reads the sum (clamped again, for weights whose float sum passes 1) and
+  // lights with `light`, the whole light, from its centre. PassTimes holds one "umbra" and one
+  // "wedges" entry, each the sum over the parts; the observer sees every part's passes.
+  void render_parts(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                    std::span<const WedgeLightPart> parts, const PenumbraWedgeSettings& cfg, const FrameOptions& o,
+                    PassTimes& t);
 
+  // What the lit pass read, of the last frame: raw_visibility() after render, the accumulated
+  // visibility after render_parts (both at the visibility buffer's size).
+  const std::vector<float>& lit_visibility() const { return split_ ? accumulated_ : raw_; }
   // The visibility buffer before the final clamp (target 1 of the buffer the wedges ran in), of
   // the last frame, and the umbra estimate alone (1 - the z-fail count of the light centre).
   const std::vector<float>& raw_visibility() const { return raw_; }
@@ -132,6 +157,11 @@ class PenumbraWedgeTechnique {
   shaders::WedgeSetup wedge_setup(const PreparedScene& s, const AreaLight& light) const;
   void wedge_passes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
                     const CameraMatrices& cam, const PenumbraWedgeSettings& cfg);
+  // render and render_parts: `split` false runs the one part unweighted (the lit pass reads its
+  // raw sum and clamps it), true accumulates the parts' clamped and weighted visibilities.
+  void render_impl(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const AreaLight& light,
+                   std::span<const WedgeLightPart> parts, bool split, const PenumbraWedgeSettings& cfg, const FrameOptions& o,
+                   PassTimes& t);
 
   PenumbraWedgeStats stats_;
   Framebuffer vis_fb_;
@@ -139,6 +169,8 @@ class PenumbraWedgeTechnique {
   ExtrudedMesh<shaders::WedgeMeshVertex> cpu_wedges_;
   ExtrudedMesh<shaders::UmbraMeshVertex> cpu_umbra_;
   std::vector<float> raw_, umbra_;
+  std::vector<float> accumulated_;   // render_parts: the sum of the parts' weighted visibilities
+  bool split_ = false;               // the last frame was render_parts
   int vis_w_ = 0, vis_h_ = 0;
   float eye_margin_ = 0.0f;
   shaders::ScenePoints scene_;
@@ -147,6 +179,16 @@ class PenumbraWedgeTechnique {
   bool unbounded_wedges_ = false;
   std::vector<char> culled_;   // per object of the last frame: umbra and wedges skipped
 };
+
+// The account of the wedge passes at a pixel (Technique::account of wedges and wedges-split),
+// from the visibility target's steps. Each clear of the visibility in pass "umbra" begins a part;
+// per part: the umbra's count, each wedge's signed coverage in the order the blend added it.
+// Without `parts` (wedges): the lit pass's clamp of the one part's sum. With them (one per umbra
+// pass, in order): each part's clamp times its weight, summed as render_parts sums them, and the
+// lit pass's clamp of the sum. `visibility_scale` < 1: the passes ran in the reduced buffer,
+// which the account does not follow (it says so and reports the buffer's value).
+PixelAccount wedge_account(const PixelHistory& h, const PreparedScene& s, float visibility_scale,
+                           std::span<const WedgeLightPart> parts = {});
 
 // The registry's `--algo wedges`: the scene light as an area light aimed at the casters' centre
 // (the emitter accum and the ground truth see).
