@@ -17,7 +17,9 @@
 namespace penumbra::app {
 
 shadows::CameraMatrices technique_camera(const std::string& algo, const scene::Camera& c, int w, int h) {
-  const bool infinite = algo.rfind("sv-", 0) == 0 || algo == "accum" || algo == "wedges";
+  // Volumes and wedges (the techniques that extrude) need the infinite far plane of eq. 2.3.
+  const shadows::TechniqueInfo* t = shadows::find_technique(algo);
+  const bool infinite = t && t->traits.extrusion;
   return infinite ? shadows::camera_matrices_infinite(c, w, h) : shadows::camera_matrices(c, w, h);
 }
 

@@ -661,7 +661,9 @@ StressTable depth_study(bool quick, int threads, const std::vector<std::string>&
 
 }  // namespace
 
-double penumbra_region_bound(const std::string& algo, const std::string& point) {
+double penumbra_region_bound(const std::string& name, const std::string& point) {
+  // The split wedges (wedges-split) run the wedges per part of the light: the wedges' bounds.
+  const std::string algo = name == "wedges-split" ? "wedges" : name;
   // Where the truth itself is off, no bound: at near = 0.0001 (depth reconstruction) and scale
   // 0.001 (the shadow-ray offset) even 64-sample accumulation is off by 0.47 and 0.29 there.
   if (point == "near=0.0001" || point == "0.001") return -1.0;

@@ -11,6 +11,7 @@
 #include "shadows/penumbra_wedge.h"
 #include "shadows/shadow_map.h"
 #include "shadows/shadow_volume.h"
+#include "shadows/wedges_split.h"
 
 namespace penumbra::shadows {
 
@@ -88,6 +89,7 @@ std::deque<TechniqueInfo>& registry() {
       shadow_volume_technique(VolumeCounting::ZFail),
       accumulation_technique(),
       penumbra_wedge_technique(),
+      wedge_split_technique(),
   };
   return list;
 }

@@ -328,6 +328,18 @@ TEST(BenchQuick, PlanKnobTextsFromTheRegistryGrids) {
   EXPECT_EQ(full[1].key(), "bunny|0|0.3|640x480|2|shadowmap|--shadow-res 512");
 }
 
+// wedges-split's grid (shadows/wedges_split.cpp): K = 4 in the quick sweep, 1, 4, 16, 64 in the full one.
+TEST(BenchQuick, PlanOfTheSplitWedges) {
+  app::SweepOptions o;
+  o.algorithms = {"wedges-split"};
+  o.quick = true;
+  EXPECT_EQ(knob_texts(app::sweep_plan(o), true), (std::vector<std::string>{"wedges-split|--split 4"}));
+  o.quick = false;
+  EXPECT_EQ(knob_texts(app::sweep_plan(o), true),
+            (std::vector<std::string>{"wedges-split|--split 1", "wedges-split|--split 4", "wedges-split|--split 16",
+                                      "wedges-split|--split 64"}));
+}
+
 TEST(BenchQuick, RegisteredTechniquesJoinThePlan) {
   ASSERT_TRUE(kProbesRegistered);
   app::SweepOptions o;

@@ -164,7 +164,7 @@ TEST(CliRender, UnknownAlgorithmAndChoices) {
   CliRun r = run({"render", "--algo", "nosuch"});
   EXPECT_EQ(r.code, code(CLI::ExitCodes::ValidationError)) << describe(r);
   EXPECT_EQ(r.err.rfind("--algo: nosuch not in {", 0), 0u) << r.err;
-  for (const char* a : {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges"})
+  for (const char* a : {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges", "wedges-split"})
     EXPECT_NE(r.err.find(a), std::string::npos) << a << " missing from " << r.err;
   r = run({"render", "--simd", "avx512"});
   EXPECT_EQ(r.code, code(CLI::ExitCodes::ValidationError)) << describe(r);

@@ -171,6 +171,13 @@ TEST(Explain, TheTechniquesReasonInTheirOwnTerms) {
   EXPECT_LT(value(acc, "samples_lit"), 16.0);
   // Wedges: at the penumbra pixel some wedge contributed.
   EXPECT_GT(value(run("wedges", px.penumbra), "wedges"), 0.0);
+  // Split wedges (4 parts by default): four parts, each with its umbra pass, and wedges of some.
+  const app::ExplainResult split = run("wedges-split", px.penumbra);
+  EXPECT_EQ(value(split, "parts"), 4.0);
+  EXPECT_GT(value(split, "wedges"), 0.0);
+  int part_lines = 0;
+  for (const auto& l : split.account.lines) part_lines += l.rfind("part ", 0) == 0 && l.find(" of 4: umbra value ") != std::string::npos;
+  EXPECT_EQ(part_lines, 4);
 }
 
 TEST(Explain, BadPixelsAreRefusedAndAnEmptyPixelIsSaidSo) {

@@ -83,9 +83,9 @@ shadows::FrameOptions small_frame() {
 TEST(TechniqueRegistry, BuiltInNamesInTheirOrder) {
   ASSERT_TRUE(kFlatRegistered);
   std::vector<std::string> names = app::algorithm_names();
-  ASSERT_GE(names.size(), 8u);
-  names.resize(8);
-  EXPECT_EQ(names, (std::vector<std::string>{"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges"}));
+  ASSERT_GE(names.size(), 9u);
+  names.resize(9);
+  EXPECT_EQ(names, (std::vector<std::string>{"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges", "wedges-split"}));
 }
 
 TEST(TechniqueRegistry, TraitsOfTheBuiltIns) {
@@ -99,8 +99,8 @@ TEST(TechniqueRegistry, TraitsOfTheBuiltIns) {
     EXPECT_EQ(t.knobs.size(), t.defaults.size()) << t.name;
   }
   EXPECT_EQ(exact, (std::set<std::string>{"sv-zpass", "sv-zfail"}));
-  EXPECT_EQ(soft, (std::set<std::string>{"pcss", "accum", "wedges"}));
-  EXPECT_EQ(extrusion, (std::set<std::string>{"sv-zpass", "sv-zfail", "accum", "wedges"}));
+  EXPECT_EQ(soft, (std::set<std::string>{"pcss", "accum", "wedges", "wedges-split"}));
+  EXPECT_EQ(extrusion, (std::set<std::string>{"sv-zpass", "sv-zfail", "accum", "wedges", "wedges-split"}));
 }
 
 TEST(TechniqueRegistry, EveryKnobOnceWithItsDefaultInRange) {
