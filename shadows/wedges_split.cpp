@@ -39,14 +39,33 @@ std::vector<WedgeLightPart> split_light(const AreaLight& light, const glm::vec3&
   const float weight = 1.0f / static_cast<float>(k);
   std::vector<WedgeLightPart> parts;
   parts.reserve(static_cast<std::size_t>(k));
-  // The part centres are points of the light's own emitter map: the cell centres of the n x n
-  // grid of [0,1)^2 (for the sphere, on the disk facing `reference`, as accumulation's points).
+  // The part centres are points of the light's own emitter map over the n x n grid of [0,1)^2
+  // (for the sphere on the disk facing `reference`, as accumulation's points). Rect: the cell
+  // centres, the centres of the sub-rectangles. Sphere (n > 1): the centroid of the cell's image
+  // on the disk, the mean of a 16 x 16 midpoint grid of the cell mapped by the concentric map
+  // (uniform by area, so the mean of its images is the region's centroid). The cell centre's
+  // image lies nearer the middle than the centroid (for n = 2 at 0.5 r instead of 0.6 r), and
+  // disks of r / n there make an emitter too narrow: its second moment 0.375 r^2 against the
+  // disk's 0.5 r^2, at the centroids 0.485 r^2.
   const EmitterFrame frame = emitter_frame(light, reference);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      const glm::vec2 u((static_cast<float>(i) + 0.5f) / fn, (static_cast<float>(j) + 0.5f) / fn);
       WedgeLightPart part{light, weight};
-      part.light.centre = frame.point(u);
+      if (light.shape == LightShape::Rect || n == 1) {
+        part.light.centre = frame.point(glm::vec2((static_cast<float>(i) + 0.5f) / fn, (static_cast<float>(j) + 0.5f) / fn));
+      } else {
+        constexpr int m = 16;
+        double sx = 0.0, sy = 0.0;
+        for (int b = 0; b < m; ++b)
+          for (int a = 0; a < m; ++a) {
+            const glm::vec2 d = concentric_disk(glm::vec2((static_cast<float>(i) + (static_cast<float>(a) + 0.5f) / m) / fn,
+                                                          (static_cast<float>(j) + (static_cast<float>(b) + 0.5f) / m) / fn));
+            sx += d.x;
+            sy += d.y;
+          }
+        const float cx = static_cast<float>(sx / (m * m)), cy = static_cast<float>(sy / (m * m));
+        part.light.centre = frame.centre + cx * frame.a + cy * frame.b;
+      }
       if (light.shape == LightShape::Rect) part.light.size = light.size / fn;
       else part.light.radius = light.radius / fn;
       parts.push_back(part);

@@ -19,15 +19,17 @@
 //   - Sphere light: the wedge coverage (shaders::WedgeLight) models the sphere as a disk facing
 //     the receiving point p, centred at one fixed point, and can express no other piece of a
 //     disk. So the parts are not an exact partition: part (i, j) is a disk of radius r / n
-//     (1 / K of the area, weight 1 / K) facing p, centred at the point of the concentric-map cell
-//     ((i + 1/2) / n, (j + 1/2) / n) on the disk facing the casters' centre (the point
-//     accumulation's stratum (i, j) holds, area_light.h). The parts overlap each other and leave
-//     gaps in the disk, and their centres lie on the disk facing the casters' centre, not the
-//     disk facing each p. As K grows each part shrinks towards its centre, so the sum converges
-//     to K-point accumulation at the cell centres, i.e. to accumulation's emitter (the disk
-//     facing the casters' centre), which differs from the truth's per-point disk by the disk's
-//     tilt off that axis (second order in the angle, area_light.h; issue 23 measured it at
-//     large lights).
+//     (1 / K of the area, weight 1 / K) facing p, centred at the centroid of the region that the
+//     concentric map (area_light.h) takes the cell [i/n, (i+1)/n) x [j/n, (j+1)/n) to, on the
+//     disk facing the casters' centre (the region accumulation's stratum (i, j) samples). The
+//     parts overlap each other and leave gaps in the disk (four disks of r / 2 cannot cover a
+//     disk of r), and their centres lie on the disk facing the casters' centre, not the disk
+//     facing each p. As K grows each part shrinks towards its centroid, so the sum converges to
+//     K-point accumulation at the centroids, i.e. to accumulation's emitter (the disk facing the
+//     casters' centre), which differs from the truth's per-point disk by the disk's tilt off
+//     that axis (second order in the angle, area_light.h; issue 23 measured it at large
+//     lights). At small K the parts' shape error can outweigh what the split gains
+//     (bench/RESULTS.md, "Wedges with the light split into K parts").
 // K = 1 is the whole light with weight 1: the visibility of `--algo wedges` bit for bit.
 #pragma once
 
