@@ -32,8 +32,21 @@ const std::vector<double>& large_light_ratios() {
   return k;
 }
 
+std::string LargeLightAlgo::label() const { return knobs.empty() ? algo : algo + " " + shadows::knobs_text(knobs); }
+
+const std::vector<LargeLightAlgo>& large_light_entries() {
+  static const std::vector<LargeLightAlgo> k = {
+      {"wedges", {}}, {"pcss", {}}, {"accum", {}}, {"wedges-split", {{"--split", 4}}}, {"wedges-split", {{"--split", 16}}}};
+  return k;
+}
+
 const std::vector<std::string>& large_light_algorithms() {
-  static const std::vector<std::string> k = {"wedges", "pcss", "accum"};
+  static const std::vector<std::string> k = [] {
+    std::vector<std::string> names;
+    for (const LargeLightAlgo& e : large_light_entries())
+      if (std::find(names.begin(), names.end(), e.algo) == names.end()) names.push_back(e.algo);
+    return names;
+  }();
   return k;
 }
 
@@ -54,20 +67,28 @@ namespace {
 
 const char* shape_name(scene::LightShape s) { return s == scene::LightShape::Rect ? "rect" : "sphere"; }
 
-// The quality knobs of the algorithm at their registry defaults, spelled out ("--samples 64").
-std::string default_knob_text(const std::string& algo) {
-  const shadows::TechniqueInfo* t = shadows::find_technique(algo);
+// The quality knobs of the entry, at their registry defaults unless the entry sets them, spelled
+// out ("--samples 64", "--split 16").
+std::string knob_text(const LargeLightAlgo& e) {
+  const shadows::TechniqueInfo* t = shadows::find_technique(e.algo);
   if (!t) return {};
-  const AlgoArgs defaults;
+  const AlgoArgs a = algo_args(e.algo, e.knobs, "large-lights");
   shadows::KnobSequence k;
-  for (const std::string& flag : t->sweep.quality) k.emplace_back(flag, defaults.get(flag));
+  for (const std::string& flag : t->sweep.quality) k.emplace_back(flag, a.get(flag));
   return shadows::knobs_text(k);
 }
 
 std::string ratio_text(double r) { return fmt("%.2f", r); }
 
-std::string heatmap_name(const std::string& scene, scene::LightShape shape, double ratio, const std::string& algo) {
-  return "large-lights/" + scene + "-" + shape_name(shape) + "-" + ratio_text(ratio) + "-" + algo + ".png";
+// "wedges", "wedges-split-split16": the entry's label as a file name.
+std::string file_tag(const LargeLightAlgo& e) {
+  std::string t = e.algo;
+  for (const auto& [flag, v] : e.knobs) t += "-" + flag.substr(flag.find_first_not_of('-')) + shadows::knob_text(v);
+  return t;
+}
+
+std::string heatmap_name(const std::string& scene, scene::LightShape shape, double ratio, const LargeLightAlgo& e) {
+  return "large-lights/" + scene + "-" + shape_name(shape) + "-" + ratio_text(ratio) + "-" + file_tag(e) + ".png";
 }
 
 // An RGBA8 picture, rows bottom-up like the framebuffer and the heat maps.
@@ -149,11 +170,11 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
   for (const std::string& a : o.algorithms)
     if (std::find(names.begin(), names.end(), a) == names.end())
       throw std::invalid_argument("large-lights: unknown algorithm '" + a + "'");
-  std::vector<std::string> algos;
-  for (const std::string& a : large_light_algorithms())
-    if (o.algorithms.empty() || std::find(o.algorithms.begin(), o.algorithms.end(), a) != o.algorithms.end()) algos.push_back(a);
+  std::vector<LargeLightAlgo> algos;
+  for (const LargeLightAlgo& e : large_light_entries())
+    if (o.algorithms.empty() || std::find(o.algorithms.begin(), o.algorithms.end(), e.algo) != o.algorithms.end()) algos.push_back(e);
   if (algos.empty())
-    throw std::invalid_argument("large-lights: the block measures wedges, pcss and accum; --algo " + o.algorithms.front() +
+    throw std::invalid_argument("large-lights: the block measures wedges, pcss, accum and wedges-split; --algo " + o.algorithms.front() +
                                 " leaves it no row");
 
   const std::vector<double>& ratios = large_light_ratios();
@@ -189,8 +210,10 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
         for (std::size_t ai = 0; ai < algos.size(); ++ai) {
           LargeLightRow row;
           row.scene = scene_name;
-          row.algo = algos[ai];
-          row.knobs = default_knob_text(row.algo);
+          const LargeLightAlgo& entry = algos[ai];
+          row.algo = entry.algo;
+          row.label = entry.label();
+          row.knobs = knob_text(entry);
           row.shape = shape;
           row.ratio = ratio;
           row.distance = distance;
@@ -202,7 +225,7 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
           try {
             if (!load_failure.empty()) throw std::runtime_error(load_failure);
             BenchConfig cfg;
-            cfg.algo = algo_args(row.algo, {}, "large-lights");
+            cfg.algo = algo_args(row.algo, entry.knobs, "large-lights");
             cfg.scene_name = scene_name;
             cfg.width = w;
             cfg.height = h;
@@ -235,7 +258,7 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
             row.all = shadows::compare_visibility(test, truth.visibility.data(), all, w, h);
             row.penumbra = shadows::compare_visibility(test, truth.visibility.data(), shadows::penumbra_mask(truth, depth.data()), w, h);
             const Rgba heat{w, h, shadows::error_heatmap(test, truth.visibility.data(), all, w, h)};
-            row.heatmap = heatmap_name(scene_name, shape, ratio, row.algo);
+            row.heatmap = heatmap_name(scene_name, shape, ratio, entry);
             write_png((fs::path(o.out_dir) / row.heatmap).string(), heat.px.data(), w, h);
             sheet.place(static_cast<int>(ri), static_cast<int>(ai) + 1, heat);
             if (!truth_placed) {
@@ -247,7 +270,7 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
           }
           if (o.log) {
             std::fprintf(o.log, "[large-lights %zu/%zu] %s %s r/d %s (r %.3g) %s: ", res.rows.size() + 1, total, scene_name.c_str(),
-                         shape_name(shape), ratio_text(ratio).c_str(), double(row.radius), row.algo.c_str());
+                         shape_name(shape), ratio_text(ratio).c_str(), double(row.radius), row.label.c_str());
             if (!row.failure.empty()) std::fprintf(o.log, "FAILED: %s\n", row.failure.c_str());
             else
               std::fprintf(o.log, "%.2f ms, all mae %.4f p99 %.3f max %.3f, penumbra mae %.4f p99 %.3f (%zu px)%s\n", row.median_ms,
@@ -288,14 +311,14 @@ std::string large_lights_markdown(const SweepOptions& o, const LargeLightsResult
     << "one pixel away from depth edges). Heat maps (error 0 black, 0.17 red, 0.33 yellow, >= 0.5 white; blue: not counted) in "
     << "`large-lights/`, contact sheets `large-lights/sheet-SCENE-LIGHT.png` (rows: the ratios from the top; columns: the truth's "
     << "visibility, then";
-  for (const std::string& a : large_light_algorithms()) m << " " << a;
+  for (std::size_t i = 0; i < large_light_entries().size(); ++i) m << (i ? ", " : " ") << large_light_entries()[i].label();
   m << "). " << fmt("%.0f", r.seconds) << " s; load average before " << r.load_before << ", after " << r.load_after << ".\n\n";
 
   Table t({"scene", "light", "r/d", "r", "algo", "ms", "all px", "all MAE", "all p99", "all max", "pen px", "pen MAE", "pen p99", "pen max"},
           {Align::Left, Align::Left, Align::Right, Align::Right, Align::Left, Align::Right, Align::Right, Align::Right, Align::Right,
            Align::Right, Align::Right, Align::Right, Align::Right, Align::Right});
   for (const LargeLightRow& row : r.rows) {
-    std::vector<std::string> c = {row.scene, shape_name(row.shape), ratio_text(row.ratio), fmt("%.3g", row.radius), row.algo};
+    std::vector<std::string> c = {row.scene, shape_name(row.shape), ratio_text(row.ratio), fmt("%.3g", row.radius), row.label};
     if (!row.failure.empty()) {
       c.push_back("failed: " + row.failure);
       c.resize(t.columns());
@@ -311,7 +334,7 @@ std::string large_lights_markdown(const SweepOptions& o, const LargeLightsResult
   m << t.markdown() << "\n";
 
   // The same numbers by ratio: one line per scene and light, one column per ratio.
-  for (const std::string& algo : large_light_algorithms()) {
+  for (const LargeLightAlgo& entry : large_light_entries()) {
     std::vector<std::string> header = {"scene", "light"};
     for (double k : large_light_ratios()) header.push_back("r/d " + ratio_text(k));
     Table pivot(header);
@@ -321,7 +344,7 @@ std::string large_lights_markdown(const SweepOptions& o, const LargeLightsResult
         std::vector<std::string> c = {s, shape_name(shape)};
         for (double k : large_light_ratios()) {
           const auto it = std::find_if(r.rows.begin(), r.rows.end(), [&](const LargeLightRow& x) {
-            return x.scene == s && x.shape == shape && x.ratio == k && x.algo == algo;
+            return x.scene == s && x.shape == shape && x.ratio == k && x.label == entry.label();
           });
           if (it == r.rows.end()) c.push_back("-");
           else if (!it->failure.empty()) c.push_back("failed");
@@ -333,7 +356,7 @@ std::string large_lights_markdown(const SweepOptions& o, const LargeLightsResult
         pivot.add(std::move(c));
       }
     if (!any) continue;
-    m << "## " << algo << " " << default_knob_text(algo) << ": penumbra MAE / p99 by light size\n\n" << pivot.markdown() << "\n";
+    m << "## " << entry.algo << " " << knob_text(entry) << ": penumbra MAE / p99 by light size\n\n" << pivot.markdown() << "\n";
   }
   return m.str();
 }

@@ -1,7 +1,8 @@
 // `penumbra bench --blocks large-lights` (issue 23 item 1): where the soft-shadow techniques
 // break as the area light grows. Over the scenes bunny, fence, torus and slabs (two slabs whose
 // penumbrae overlap), sphere and rect lights at light radius / caster distance 0.05, 0.1, 0.3
-// and 0.5, for wedges, pcss and accum (default knobs): the visibility error against the
+// and 0.5, for wedges, pcss and accum (default knobs) and wedges-split at K = 4 and 16
+// (issue 23 item 2): the visibility error against the
 // ray-traced truth (MAE, p99, max) over every receiving pixel and over the penumbra region
 // (shadows::penumbra_mask), the median frame time, and an error heat map per row.
 //
@@ -28,9 +29,20 @@ struct LargeLightCase {
   double ratio = 0.1;         // light radius / caster distance
 };
 
-// The scenes, shapes, ratios and algorithms of the block, in run order.
+// One column of the block: an algorithm with the knobs it runs with beyond its defaults
+// (wedges-split runs at two K).
+struct LargeLightAlgo {
+  std::string algo;
+  shadows::KnobSequence knobs;
+  // "wedges-split --split 16", or the algorithm's name alone without knobs.
+  std::string label() const;
+};
+
+// The scenes, shapes, ratios and algorithms of the block, in run order; large_light_algorithms
+// the distinct algorithm names of large_light_entries (what --algo can choose).
 const std::vector<std::string>& large_light_scenes();
 const std::vector<double>& large_light_ratios();
+const std::vector<LargeLightAlgo>& large_light_entries();
 const std::vector<std::string>& large_light_algorithms();
 
 // The scene with its light resized to `ratio` (see above); `distance` gets d.
@@ -38,6 +50,7 @@ scene::Scene large_light_scene(const std::string& name, scene::LightShape shape,
 
 struct LargeLightRow {
   std::string scene, algo, knobs;
+  std::string label;                // the entry's label (LargeLightAlgo::label): algo and its own knobs
   scene::LightShape shape = scene::LightShape::Sphere;
   double ratio = 0;
   float distance = 0, radius = 0;   // caster distance d and r = ratio d

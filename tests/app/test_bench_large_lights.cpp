@@ -51,6 +51,14 @@ const app::LargeLightRow& find(const app::LargeLightsResult& r, const std::strin
   throw std::runtime_error("no row " + scene + " " + algo);
 }
 
+// The same by the entry's label ("wedges-split --split 16").
+const app::LargeLightRow& find_label(const app::LargeLightsResult& r, const std::string& scene, scene::LightShape shape, double ratio,
+                                     const std::string& label) {
+  for (const auto& row : r.rows)
+    if (row.scene == scene && row.shape == shape && row.ratio == ratio && row.label == label) return row;
+  throw std::runtime_error("no row " + scene + " " + label);
+}
+
 // One run of the block for the tests below (it is the expensive part): 96x72, 1 frame, 64 rays.
 // Its folder is named after the first test that asks (ctest runs each test in a process of its
 // own, maybe in parallel: no two share a folder).
@@ -84,9 +92,10 @@ TEST(BenchLargeLights, EveryRowRunsWithFiniteErrorsInTheUnitInterval) {
   app::SweepOptions o;
   const app::LargeLightsResult& r = tiny_run(&o);
   const std::size_t expected =
-      app::large_light_scenes().size() * 2 * app::large_light_ratios().size() * app::large_light_algorithms().size();
+      app::large_light_scenes().size() * 2 * app::large_light_ratios().size() * app::large_light_entries().size();
   ASSERT_EQ(r.rows.size(), expected);
-  EXPECT_EQ(expected, 96u);   // 4 scenes x 2 shapes x 4 ratios x 3 algorithms
+  EXPECT_EQ(expected, 160u);   // 4 scenes x 2 shapes x 4 ratios x (3 algorithms + wedges-split at K = 4 and 16)
+  EXPECT_EQ(app::large_light_algorithms(), (std::vector<std::string>{"wedges", "pcss", "accum", "wedges-split"}));
   for (const auto& row : r.rows) {
     SCOPED_TRACE(row.scene + " " + row.algo + " " + std::to_string(row.ratio));
     ASSERT_TRUE(row.failure.empty()) << row.failure;
@@ -109,11 +118,11 @@ TEST(BenchLargeLights, EveryRowRunsWithFiniteErrorsInTheUnitInterval) {
   const Image heat = read_image(o.out_dir + "/" + r.rows.front().heatmap);
   EXPECT_EQ(heat.width, 96);
   EXPECT_EQ(heat.height, 72);
-  // Contact sheets: one per scene and light shape, 4 rows of 1 + 3 tiles.
+  // Contact sheets: one per scene and light shape, 4 rows of 1 + 5 tiles.
   ASSERT_EQ(r.sheets.size(), 8u);
   for (const auto& s : r.sheets) {
     const Image sheet = read_image(o.out_dir + "/" + s);
-    EXPECT_EQ(sheet.width, 4 * 96 + 5 * 4) << s;
+    EXPECT_EQ(sheet.width, 6 * 96 + 7 * 4) << s;
     EXPECT_EQ(sheet.height, 4 * 72 + 5 * 4) << s;
   }
 }
@@ -140,19 +149,20 @@ TEST(BenchLargeLights, CsvAndMarkdownHaveEveryRowAndColumn) {
       EXPECT_TRUE(std::isfinite(v) && v >= 0.0 && v <= 1.0) << name << " " << lines[i];
     }
   }
-  for (const std::string& s : app::large_light_scenes()) EXPECT_EQ(per_scene[s], 24) << s;
+  for (const std::string& s : app::large_light_scenes()) EXPECT_EQ(per_scene[s], 40) << s;
   // The Markdown: the main table has one line per row (with its header and rule), then the
-  // three by-ratio tables of 8 lines each.
+  // five by-ratio tables (one per entry) of 8 lines each.
   const std::vector<std::string> md = lines_of(o.out_dir + "/large_lights.md");
   std::size_t table_lines = 0;
   for (const auto& l : md) table_lines += !l.empty() && l[0] == '|';
-  EXPECT_EQ(table_lines, (r.rows.size() + 2) + 3 * (8 + 2));
+  EXPECT_EQ(table_lines, (r.rows.size() + 2) + 5 * (8 + 2));
   const std::string text = [&] {
     std::string t;
     for (const auto& l : md) t += l + "\n";
     return t;
   }();
-  for (const char* s : {"| slabs | rect | 0.50 |", "## wedges", "## pcss", "## accum --samples 64", "pen p99"})
+  for (const char* s : {"| slabs | rect | 0.50 |", "## wedges", "## pcss", "## accum --samples 64", "## wedges-split --split 4", "## wedges-split --split 16",
+                        "| wedges-split --split 16 |", "pen p99"})
     EXPECT_NE(text.find(s), std::string::npos) << s;
 }
 
@@ -174,6 +184,10 @@ TEST(BenchLargeLights, ErrorsOrderAsThePhysicsSays) {
     EXPECT_LT(find(r, "slabs", shape, 0.05, "accum").all.mae, find(r, "slabs", shape, 0.5, "wedges").all.mae);
     EXPECT_LT(find(r, "slabs", shape, 0.05, "wedges").all.mae, find(r, "slabs", shape, 0.5, "wedges").all.mae);
   }
+  // The rect light split into 16 exact parts: at the largest light on the slabs, where the
+  // wedges' one silhouette and added penumbrae fail, the penumbra error falls well below theirs.
+  EXPECT_LT(find_label(r, "slabs", LightShape::Rect, 0.5, "wedges-split --split 16").penumbra.mae,
+            0.5 * find(r, "slabs", LightShape::Rect, 0.5, "wedges").penumbra.mae);
 }
 
 TEST(BenchLargeLights, RefusesAnUnknownAlgorithmAndKnowsTheBlock) {
