@@ -189,6 +189,19 @@ TEST(CliRender, OutOfRangeKnobs) {
                "--light-radius: expected a positive number, got '-1'");
 }
 
+// wedges-split's K: CLI11 checks the range; a K in range that is not a square is refused when
+// the technique is configured (shadows/wedges_split.h), exit 1, and writes nothing.
+TEST(CliRender, SplitMustBeASquare) {
+  expect_cli11(run({"render", "--algo", "wedges-split", "--split", "65"}), CLI::ExitCodes::ValidationError,
+               "--split: Value 65 not in range 1 to 64");
+  const fs::path out = test_dir() / "x.png";
+  const CliRun r = run({"render", "--algo", "wedges-split", "--split", "8", "--res", "64x48", "--out", out.string()});
+  expect_error(r, 1, "--split: 8 is not a square: the light splits into an n x n grid, K = 1, 4, 9, 16, 25, 36, 49 or 64");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run({"render", "--algo", "wedges-split", "--split", "9", "--res", "64x48", "--out", out.string()}).code, 0);
+  EXPECT_TRUE(fs::exists(out));
+}
+
 // --light-size is checked when the scene loads, after parsing: CLI::ValidationError, exit 2.
 TEST(CliRender, BadLightSizeIsAValidationErrorWithExitTwo) {
   const CliRun r = run({"render", "--light-size", "0x1", "--out", (test_dir() / "x.png").string()});
