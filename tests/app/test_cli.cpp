@@ -164,7 +164,7 @@ TEST(CliRender, UnknownAlgorithmAndChoices) {
   CliRun r = run({"render", "--algo", "nosuch"});
   EXPECT_EQ(r.code, code(CLI::ExitCodes::ValidationError)) << describe(r);
   EXPECT_EQ(r.err.rfind("--algo: nosuch not in {", 0), 0u) << r.err;
-  for (const char* a : {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges"})
+  for (const char* a : {"none", "shadowmap", "pcf", "pcss", "sv-zpass", "sv-zfail", "accum", "wedges", "wedges-split"})
     EXPECT_NE(r.err.find(a), std::string::npos) << a << " missing from " << r.err;
   r = run({"render", "--simd", "avx512"});
   EXPECT_EQ(r.code, code(CLI::ExitCodes::ValidationError)) << describe(r);
@@ -187,6 +187,19 @@ TEST(CliRender, OutOfRangeKnobs) {
                "--resolution: Value 0 not in range 1 to 100000");
   expect_cli11(run({"render", "--light-radius", "-1"}), CLI::ExitCodes::ValidationError,
                "--light-radius: expected a positive number, got '-1'");
+}
+
+// wedges-split's K: CLI11 checks the range; a K in range that is not a square is refused when
+// the technique is configured (shadows/wedges_split.h), exit 1, and writes nothing.
+TEST(CliRender, SplitMustBeASquare) {
+  expect_cli11(run({"render", "--algo", "wedges-split", "--split", "65"}), CLI::ExitCodes::ValidationError,
+               "--split: Value 65 not in range 1 to 64");
+  const fs::path out = test_dir() / "x.png";
+  const CliRun r = run({"render", "--algo", "wedges-split", "--split", "8", "--res", "64x48", "--out", out.string()});
+  expect_error(r, 1, "--split: 8 is not a square: the light splits into an n x n grid, K = 1, 4, 9, 16, 25, 36, 49 or 64");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(run({"render", "--algo", "wedges-split", "--split", "9", "--res", "64x48", "--out", out.string()}).code, 0);
+  EXPECT_TRUE(fs::exists(out));
 }
 
 // --light-size is checked when the scene loads, after parsing: CLI::ValidationError, exit 2.
