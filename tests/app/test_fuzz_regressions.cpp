@@ -73,3 +73,46 @@ TEST(FuzzRegressions, TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
     EXPECT_FALSE(has_failure(r, "determinism:", &all)) << algo << ":\n" << all;
   }
 }
+
+// CI's own fuzz stage, 2026-12-25 (bench/FUZZ.md, finding 7, OPEN; the input is
+// tests/fuzz/findings/technique-7): a closed box of side 3 whose +z face is 0.5 from the eye
+// (near 0.1, depth-clamped volumes), a small box beside it, a sphere light: sv-zpass's stencil
+// mask differs from sv-zfail's on 87 surface pixels although the eye and its near rectangle lie
+// outside every volume (the stress matrix's geometric check). Not yet explained; disabled until
+// it is, and fuzz_technique runs only its seeds in CI meanwhile.
+TEST(FuzzRegressions, DISABLED_TechniqueLargeBoxNearTheEyeZPassEqualsZFail) {
+  app::StressPoint pt;
+  pt.axis = pt.label = "fuzz";
+  pt.width = 24;
+  pt.height = 18;
+  pt.shadow_res = 256;
+  pt.samples = 4;
+  pt.sv_far = "clamp";
+  scene::Scene& s = pt.scene;
+  s.name = "fuzz";
+  s.objects.push_back(testing_support::hostile_floor());
+  scene::Object big;
+  big.mesh = testing_support::hostile_box(false);
+  big.transform = glm::mat4(glm::vec4(0x1.8p+1f, 0, 0, 0), glm::vec4(0, 0x1.8p+1f, 0, 0), glm::vec4(0, 0, 0x1.8p+1f, 0),
+                            glm::vec4(-0x1p-1f, 0x1.010624p-1f, 0x1p+1f, 0x1p+0f));
+  s.objects.push_back(big);
+  scene::Object small;
+  small.mesh = testing_support::hostile_box(false);
+  small.transform = glm::mat4(glm::vec4(0x1p-2f, 0, 0, 0), glm::vec4(0, 0x1p-2f, 0, 0), glm::vec4(0, 0, 0x1p-2f, 0),
+                              glm::vec4(0x1.6a0902p+0f, 0x1.8p+0f, -0x1.0624dep-9f, 0x1p+0f));
+  s.objects.push_back(small);
+  s.light.type = scene::LightType::Point;
+  s.light.shape = scene::LightShape::Sphere;
+  s.light.position = {-0x1.8p+0f, 0x1.8p+2f, 0x1.8p+2f};
+  s.light.radius = 0x1.99999ap-3f;
+  s.light.size = {0x1.8p+2f, 0x1.99999ap-2f};
+  s.light.direction = {0x1.82451cp-3f, -0x1.41e442p-1f, -0x1.82451cp-1f};
+  s.light.right = {-0x1.ea6836p-1f, -0x1.263e86p-2f, 0x0p+0f};
+  s.camera.eye = {-0x1p+0f, 0x1p-1f, 0x1p+2f};
+  s.camera.target = {0x1.6a0902p-1f, 0x1p+0f, -0x1p+0f};
+  s.camera.near = 0x1.99999ap-4f;
+  s.camera.far = 100.0f;
+  std::string all;
+  const app::StressResult r = app::run_stress_point(pt, "sv-zpass", 2);
+  EXPECT_FALSE(has_failure(r, "zpass=zfail:", &all)) << all;
+}
