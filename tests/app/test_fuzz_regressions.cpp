@@ -78,8 +78,11 @@ TEST(FuzzRegressions, TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
 // tests/fuzz/findings/technique-7): a closed box of side 3 whose +z face is 0.5 from the eye
 // (near 0.1, depth-clamped volumes), a small box beside it, a sphere light: sv-zpass's stencil
 // mask differs from sv-zfail's on 87 surface pixels although the eye and its near rectangle lie
-// outside every volume (the stress matrix's geometric check). Not yet explained; disabled until
-// it is, and fuzz_technique runs only its seeds in CI meanwhile.
+// outside every volume (the stress matrix's geometric check). z-pass is right: z-fail's front cap
+// of the visible light-facing face rasterizes one ulp in front of that face (its 2^-22 push-back
+// is below the interpolation difference of the two differently clipped polygons), so the lit face
+// counts 1. Disabled until the cap's precision is fixed (issue 22); fuzz_technique runs only its
+// seeds in CI meanwhile.
 TEST(FuzzRegressions, DISABLED_TechniqueLargeBoxNearTheEyeZPassEqualsZFail) {
   app::StressPoint pt;
   pt.axis = pt.label = "fuzz";
