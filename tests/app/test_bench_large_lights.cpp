@@ -23,26 +23,14 @@
 #include "shadows/ground_truth.h"
 #include "shadows/shadow_map.h"
 #include "testing/golden.h"
+#include "tests/support/text_lines.h"
 
 using namespace penumbra;
 
 namespace {
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(s);
-  while (std::getline(in, cur, sep)) out.push_back(cur);
-  if (!s.empty() && s.back() == sep) out.emplace_back();
-  return out;
-}
-
-std::vector<std::string> lines_of(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(f, l);) out.push_back(l);
-  return out;
-}
+using testing_support::lines_of;
+using testing_support::split;
 
 const app::LargeLightRow& find(const app::LargeLightsResult& r, const std::string& scene, scene::LightShape shape, double ratio,
                                const std::string& algo) {

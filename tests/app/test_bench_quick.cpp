@@ -20,26 +20,14 @@
 #include "pipeline/image_io.h"
 #include "shadows/technique.h"
 #include "testing/golden.h"
+#include "tests/support/text_lines.h"
 
 using namespace penumbra;
 
 namespace {
 
-std::vector<std::string> split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::istringstream in(s);
-  while (std::getline(in, cur, sep)) out.push_back(cur);
-  if (!s.empty() && s.back() == sep) out.emplace_back();
-  return out;
-}
-
-std::vector<std::string> lines_of(const std::string& path) {
-  std::ifstream f(path);
-  std::vector<std::string> out;
-  for (std::string l; std::getline(f, l);) out.push_back(l);
-  return out;
-}
+using testing_support::lines_of;
+using testing_support::split;
 
 double number(const std::string& s, const std::string& what) {
   char* end = nullptr;

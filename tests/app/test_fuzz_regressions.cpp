@@ -24,6 +24,20 @@ bool has_failure(const app::StressResult& r, const std::string& prefix, std::str
   return found;
 }
 
+// The frame, map and sample settings fuzz_technique gives every point, a floor, no casters yet.
+app::StressPoint fuzz_point(const char* sv_far) {
+  app::StressPoint pt;
+  pt.axis = pt.label = "fuzz";
+  pt.width = 24;
+  pt.height = 18;
+  pt.shadow_res = 256;
+  pt.samples = 4;
+  pt.sv_far = sv_far;
+  pt.scene.name = "fuzz";
+  pt.scene.objects.push_back(testing_support::hostile_floor());
+  return pt;
+}
+
 }  // namespace
 
 // fuzz_technique, 2026-12-25 (bench/FUZZ.md, finding 6): a non-manifold fin and an open box under
@@ -36,16 +50,8 @@ bool has_failure(const app::StressResult& r, const std::string& prefix, std::str
 // rasterizes to the same fragments in any vertex order or winding (clip_triangle,
 // setup_triangle; RasterSymmetry.EveryVertexOrderAndWindingGivesTheSameFragments).
 TEST(FuzzRegressions, TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
-  app::StressPoint pt;
-  pt.axis = pt.label = "fuzz";
-  pt.width = 24;
-  pt.height = 18;
-  pt.shadow_res = 256;
-  pt.samples = 4;
-  pt.sv_far = "clamp";
+  app::StressPoint pt = fuzz_point("clamp");
   scene::Scene& s = pt.scene;
-  s.name = "fuzz";
-  s.objects.push_back(testing_support::hostile_floor());
   scene::Object fin;
   fin.mesh = testing_support::hostile_fin();
   fin.transform = glm::translate(glm::mat4(1.0f), glm::vec3(0x1p+0f, 0x1.4p+1f, 0x0p+0f));
@@ -84,16 +90,8 @@ TEST(FuzzRegressions, TechniqueFinAndOpenBoxDepthClampCpuEqualsGs) {
 // counts 1. Disabled until the cap's precision is fixed (issue 22); fuzz_technique runs only its
 // seeds in CI meanwhile.
 TEST(FuzzRegressions, DISABLED_TechniqueLargeBoxNearTheEyeZPassEqualsZFail) {
-  app::StressPoint pt;
-  pt.axis = pt.label = "fuzz";
-  pt.width = 24;
-  pt.height = 18;
-  pt.shadow_res = 256;
-  pt.samples = 4;
-  pt.sv_far = "clamp";
+  app::StressPoint pt = fuzz_point("clamp");
   scene::Scene& s = pt.scene;
-  s.name = "fuzz";
-  s.objects.push_back(testing_support::hostile_floor());
   scene::Object big;
   big.mesh = testing_support::hostile_box(false);
   big.transform = glm::mat4(glm::vec4(0x1.8p+1f, 0, 0, 0), glm::vec4(0, 0x1.8p+1f, 0, 0), glm::vec4(0, 0, 0x1.8p+1f, 0),
