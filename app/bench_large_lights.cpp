@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -198,10 +197,9 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
         } catch (const std::exception& e) {
           load_failure = "scene '" + scene_name + "': " + e.what();
         }
-        // Truths of this light, by the depth buffer they were traced from (the techniques with
-        // the same camera draw the same depth; see bench_sweep.h).
+        // Truths of this light, by the camera they were traced through (each pixel's own camera
+        // ray: the finite and the infinite projection differ in the far plane).
         struct Truth {
-          std::vector<float> depth;
           glm::mat4 view_projection;
           shadows::VisibilityImage image;
         };
@@ -239,15 +237,14 @@ LargeLightsResult run_large_lights(const SweepOptions& o) {
             const std::vector<float>& depth = fb.depth_data();
             const shadows::CameraMatrices cam = technique_camera(row.algo, ps->camera, w, h);
             auto it = std::find_if(truths.begin(), truths.end(), [&](const Truth& t) {
-              return t.view_projection == cam.view_projection && t.depth.size() == depth.size() &&
-                     std::memcmp(t.depth.data(), depth.data(), depth.size() * sizeof(float)) == 0;
+              return t.view_projection == cam.view_projection;
             });
             if (it == truths.end()) {
               const shadows::AreaLight light = shadows::area_light_from(ps->light, shadows::caster_bounds(*ps).centre());
               shadows::TraceOptions to;
               to.threads = 0;   // every core: the truth is not what is timed
               const auto t0 = shadows::Clock::now();
-              truths.push_back({depth, cam.view_projection,
+              truths.push_back({cam.view_projection,
                                 gt->visibility(fb, cam, light, res.truth_samples, cfg.algo.get_as<std::uint32_t>("--seed"), to)});
               row.truth_ms = shadows::ms_since(t0);
               it = truths.end() - 1;

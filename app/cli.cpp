@@ -225,7 +225,7 @@ int run_render(const RenderArgs& a) {
   }
   if (!a.visibility.empty()) write_exr(a.visibility, fb.color(1));
   if (!a.truth_visibility.empty()) {
-    // The truth traced from this frame's depth buffer, as `bench --truth` compares it.
+    // The truth of this frame's camera (each pixel's own camera ray), as `bench --truth` compares it.
     const shadows::GroundTruth gt(ps);
     const shadows::AreaLight light = shadows::area_light_from(ps.light, shadows::caster_bounds(ps).centre());
     const shadows::CameraMatrices cam = app::technique_camera(a.algo.algo, ps.camera, r.width, r.height);
@@ -502,7 +502,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
   app::add_algo_options(render, ra.algo);
   render->add_option("--visibility", ra.visibility, "Also write the visibility term as an R32F EXR");
   render->add_option("--truth-visibility", ra.truth_visibility,
-                     "Also write the ray-traced truth's visibility (Embree, traced from this frame's depth buffer) as an R32F EXR")
+                     "Also write the ray-traced truth's visibility (Embree, each pixel's own camera ray) as an R32F EXR")
       ->type_name("PATH");
   render->add_option("--truth-samples", ra.truth_samples, "Ground-truth rays per pixel (--truth-visibility)")
       ->check(CLI::Range(1, shadows::kMaxSamples))
@@ -588,7 +588,7 @@ int penumbra::app::run_cli(int argc, char** argv) {
                       "vertices, its and its neighbours' facing, the silhouette edges and what the geometry shader emitted");
   explain->add_option("--object", ea.object, "The object of --primitive (default: the first shadow caster)")->check(CLI::NonNegativeNumber);
   explain->add_flag("--truth", ea.truth,
-                    "Also trace the ray-traced truth at the pixel (Embree, from this frame's depth buffer): each ray to the "
+                    "Also trace the ray-traced truth at the pixel (Embree, the pixel's own camera ray): each ray to the "
                     "light, lit or blocked and by which triangle, samples lit of samples");
   explain->add_option("--truth-samples", ea.truth_samples, "Ground-truth rays (--truth)")
       ->check(CLI::Range(1, shadows::kMaxSamples))

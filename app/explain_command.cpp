@@ -73,7 +73,7 @@ ExplainResult explain_pixel(const scene::Scene& sc, const ExplainOptions& o) {
     const shadows::CameraMatrices cam = technique_camera(o.algo.algo, r.scene.camera, o.width, o.height);
     shadows::TraceOptions to;
     to.threads = o.threads;
-    r.truth = gt.trace_pixel(fb.depth_data().data(), o.width, o.height, px.x, px.y, cam, light, o.truth_samples,
+    r.truth = gt.trace_pixel(o.width, o.height, px.x, px.y, cam, light, o.truth_samples,
                              o.algo.get_as<std::uint32_t>("--seed"), to);
   }
   return r;
@@ -141,14 +141,15 @@ std::string object_text(const shadows::PreparedScene& s, int object) {
 
 std::string truth_text(const shadows::PixelTruth& t, const shadows::PreparedScene& s) {
   std::ostringstream out;
-  out << "ray-traced truth (Embree, from this frame's depth buffer):\n";
+  out << "ray-traced truth (Embree, the pixel's own camera ray):\n";
   if (!t.surface) {
-    out << "  no surface at this pixel (depth 1, or beyond an infinite far plane): visibility 1, no rays\n";
+    out << "  the camera ray hits nothing: visibility 1, no rays\n";
     return out.str();
   }
-  out << "  surface point " << shadows::vec_text(glm::vec4(glm::vec3(t.point), 1.0f)) << ", rays start "
+  out << "  surface point " << shadows::vec_text(glm::vec4(glm::vec3(t.point), 1.0f)) << " on " << object_text(s, t.object)
+      << " triangle " << t.triangle << ", rays start "
       << shadows::float_text(static_cast<float>(t.offset)) << " off it "
-      << (t.have_normal ? "along the camera-facing normal " : "towards the camera (no normal found) ")
+      << (t.have_normal ? "along the camera-facing normal " : "towards the camera (degenerate triangle) ")
       << shadows::vec_text(glm::vec4(glm::vec3(t.offset_dir), 0.0f)) << "\n";
   out << "  " << t.samples << " rays to stratified emitter points"
       << (t.rotation != glm::vec2(0.0f) ? ", rotated by " + shadows::float_text(t.rotation.x) + "," + shadows::float_text(t.rotation.y) : std::string())
@@ -337,6 +338,8 @@ nlohmann::ordered_json explain_json(const ExplainResult& r, const ExplainOptions
     tj["lit"] = t.lit;
     if (t.surface) {
       tj["point"] = json::array({t.point.x, t.point.y, t.point.z});
+      tj["object"] = t.object;
+      tj["triangle"] = t.triangle;
       tj["origin"] = json::array({t.origin.x, t.origin.y, t.origin.z});
       tj["offset"] = t.offset;
       tj["offset_dir"] = json::array({t.offset_dir.x, t.offset_dir.y, t.offset_dir.z});

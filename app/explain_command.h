@@ -29,8 +29,8 @@ struct ExplainOptions {
   // triangles with adjacency (K: the first caster when -1).
   std::optional<std::uint32_t> primitive;
   int object = -1;
-  // --truth [--truth-samples N]: also the ray-traced truth at the pixel, traced from the
-  // frame's depth buffer as `bench --truth` and `render --truth-visibility` trace it.
+  // --truth [--truth-samples N]: also the ray-traced truth at the pixel, the pixel's own camera
+  // ray and its shadow rays, as `bench --truth` and `render --truth-visibility` trace it.
   bool truth = false;
   int truth_samples = shadows::kDefaultGroundTruthSamples;
 };

@@ -100,6 +100,10 @@ PreparedScene prepare(const scene::Scene& s);
 
 struct CameraMatrices {
   glm::mat4 view{1.0f}, projection{1.0f}, view_projection{1.0f};
+  // The normalized device z of the near and the far plane under this projection's depth
+  // convention (-1 and 1: OpenGL's default clip volume -w <= z <= w). The ray-traced truth reads
+  // them to cast each pixel's camera ray from the near plane to the far plane (or to infinity).
+  float ndc_near_z = -1.0f, ndc_far_z = 1.0f;
 };
 CameraMatrices camera_matrices(const scene::Camera& c, int width, int height);
 

@@ -21,24 +21,37 @@
 // over 3x under the smallest of them even at the worst-case bound and ~15x in practice; the
 // threshold fraction frac_over_001 (error_metrics.h) is the one figure noise can still touch.
 //
-// Pixels. Each pixel's point is reconstructed from the camera depth buffer at the pixel
-// centre, window depth d in [0, 1] (glDepthRange(0, 1), the whole framebuffer as viewport):
-// p = inverse(view_projection) * (2 (x + 1/2) / w - 1, 2 (y + 1/2) / h - 1, 2 d - 1, 1), in
-// double precision. Depth >= 1 (or NaN) is background: visibility 1, surface flag 0.
+// Pixels. Each pixel traces its own camera ray (Embree, every object): from the pixel centre
+// on the near plane, p_near = inverse(view_projection) * (2 (x + 1/2) / w - 1, 2 (y + 1/2) / h
+// - 1, ndc_near_z, 1) in double, to the far plane (ndc_far_z), or without end where the far
+// plane is at infinity (CameraMatrices names the projection's depth convention). No hit is
+// background: visibility 1, surface flag 0. Camera rays see front faces only (counter-clockwise
+// seen from the camera), as the frame's depth pre-pass culls back faces: where the near plane
+// cuts a caster the ray sees what the rasterizer sees. The surface point p is the hit recomputed in double
+// from its barycentrics and the triangle's float world vertices, so it lies on the triangle's
+// plane whatever the rounding of Embree's t, u and v; n is the triangle's unit geometric normal
+// turned to the camera. The truth does not read the rasterizer's depth buffer: a pixel's truth
+// is that of the surface the pixel centre's ray sees (at a silhouette the rasterizer and the ray
+// tracer may see different surfaces; penumbra_mask leaves those pixels out).
 //
-// Self-intersection. p is moved off its surface before the shadow rays leave it:
-//   origin = p + (eps + below) * n,  eps = 1e-4 * max(1, max|p_i|) + 4 * |p(d + ulp) - p|,
-// below = max(0, n . (hit - p)) with `hit` the camera ray's hit (0 without one): the
-// rasterized depth is the plane of the snapped vertices, at grazing angles tens of depth ulps
-// behind the true surface, so p may lie under it;
-// n the unit geometric normal facing the camera, found by tracing the camera ray of the pixel
-// into the same scene (accepted when the hit lies within 1e-3 of the ray length + 16 depth
-// ulps of p; otherwise - a silhouette pixel the rasterizer and the ray tracer assign to
-// different surfaces - n is the unit vector towards the camera). The first term covers float
-// rounding of world positions (2^-13 relative, ~800 ulps), the second the depth buffer's
-// quantization at that pixel; light leaking at contacts is bounded by eps (1e-3 units in a
-// scene of size 10, under a tenth of a pixel at 640x480 and 10 units). Shadow rays run over
-// t in [0, 1 - 1e-5] of origin -> emitter point, so geometry behind the emitter is ignored.
+// Self-intersection. The shadow rays start at p + offset n, offset = 2^-21 max(max_i |p_i|,
+// longest edge of the hit triangle), the origin rounded to floats away from the surface. That
+// is the hit's own floating-point error bound: 8 float ulps of the magnitudes a float
+// ray-triangle test works with (the vertices minus the origin, rounded to half an ulp, then
+// products of them), so neither the hit triangle nor a neighbour through the same point can be
+// met again by rounding. It depends on the hit only, not on the camera: about 1e-3 units at
+// 1500 units from the origin, where the old offset from the depth buffer's steps (1e-4 max|p|
+// + 4 depth steps; at a near plane of 0.05 13.7 units) leaked light past nearby occluders
+// (issue 22). Rays also skip the triangle they start on (an Embree context filter): a ray
+// leaving a plane cannot meet it again. Light leaking at contacts is bounded by the offset.
+//
+// Surfaces facing away from the light: a point sees an emitter point only strictly above its
+// tangent plane on the side the camera sees; a ray to an emitter point on or below that plane
+// counts as blocked by the surface itself. So a surface facing away from the whole light has
+// visibility 0, as the shadow maps' light-facing rejection gives it (the volumes count it by
+// their stencil, which open casters leave at 0 there: not yet one convention, issue 22). Shadow rays
+// run over t in [0, 1 - 1e-5] of origin -> emitter point, so geometry behind the emitter is
+// ignored.
 //
 // Occluders. Every object occludes by default, casters or not: a receiver is opaque too (a
 // floor shadows what is under it, a wall between light and point blocks it whatever its
@@ -74,7 +87,7 @@ struct TraceOptions {
 struct VisibilityImage {
   int width = 0, height = 0;
   std::vector<float> visibility;      // width*height, rows bottom-up like the framebuffer; 1 = lit
-  std::vector<std::uint8_t> surface;  // 1: a surface point (depth < 1), 0: background
+  std::vector<std::uint8_t> surface;  // 1: the camera ray hit a triangle, 0: background
   // 1: a surface point whose direct light from the emitter is not identically zero: some
   // emitter point lies strictly above the surface's tangent plane (n . (s - p) > 0 with the
   // camera-facing geometric normal) and, for a rect, p lies strictly on the emitting side.
@@ -110,12 +123,14 @@ struct TruthRay {
   std::uint32_t triangle = 0;
 };
 struct PixelTruth {
-  bool surface = false;          // false: background (depth 1 or beyond an infinite far plane): visibility 1, no rays
-  glm::dvec3 point{0.0};         // the surface point unprojected from the depth buffer
+  bool surface = false;          // false: the camera ray hit nothing (background): visibility 1, no rays
+  glm::dvec3 point{0.0};         // the camera ray's hit, from its barycentrics in double
+  int object = -1;               // the PreparedScene object and triangle the camera ray hit
+  std::uint32_t triangle = 0;
   glm::vec3 origin{0.0f};        // the shadow rays' origin, moved off the surface
-  glm::dvec3 offset_dir{0.0};    // the unit direction it moved along: the camera-facing normal, or towards the camera
-  bool have_normal = false;      // the camera ray found the surface (else offset_dir points at the camera)
-  double offset = 0.0;           // eps + below (ground_truth.h's self-intersection rule)
+  glm::dvec3 offset_dir{0.0};    // the unit direction it moved along: the camera-facing geometric normal
+  bool have_normal = false;      // the hit triangle has a normal (false only for a degenerate one: offset_dir points at the camera)
+  double offset = 0.0;           // the rounding-bound offset (ground_truth.h's self-intersection rule)
   bool receives_light = false;
   glm::vec2 rotation{0.0f};      // the pixel's Cranley-Patterson offset (zero without rotate_per_pixel)
   int samples = 0, lit = 0;
@@ -135,21 +150,21 @@ class GroundTruth {
   GroundTruth(const GroundTruth&) = delete;
   GroundTruth& operator=(const GroundTruth&) = delete;
 
-  // The visibility image for the camera depth buffer of fb (which must have depth; the frame
-  // buffer of make_frame_buffer after a technique's render). Throws std::invalid_argument for
-  // a missing depth buffer, samples outside 1..kMaxSamples.
+  // The visibility image of a width x height frame seen through `camera` (rows bottom-up like
+  // the framebuffer). Throws std::invalid_argument for a negative size, samples outside
+  // 1..kMaxSamples.
+  VisibilityImage visibility(int width, int height, const CameraMatrices& camera, const AreaLight& light,
+                             int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
+                             const TraceOptions& options = {}) const;
+  // The same at fb's size (its buffers are not read).
   VisibilityImage visibility(const Framebuffer& fb, const CameraMatrices& camera, const AreaLight& light,
                              int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
                              const TraceOptions& options = {}) const;
-  // The same from a raw depth buffer of width*height window depths, rows bottom-up.
-  VisibilityImage visibility(const float* depth, int width, int height, const CameraMatrices& camera,
-                             const AreaLight& light, int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
-                             const TraceOptions& options = {}) const;
 
-  // Pixel (x, y) of visibility(depth, ...) with each ray (see PixelTruth). Throws
+  // Pixel (x, y) of visibility(width, height, ...) with each ray (see PixelTruth). Throws
   // std::invalid_argument for a pixel outside the image and as visibility() does.
-  PixelTruth trace_pixel(const float* depth, int width, int height, int x, int y, const CameraMatrices& camera,
-                         const AreaLight& light, int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
+  PixelTruth trace_pixel(int width, int height, int x, int y, const CameraMatrices& camera, const AreaLight& light,
+                         int samples = kDefaultGroundTruthSamples, std::uint32_t seed = 1,
                          const TraceOptions& options = {}) const;
 
   // Visibility at one world point p with surface normal `normal` (unit or zero; zero: no

@@ -228,7 +228,7 @@ TEST(BenchLargeLights, SlabsPenumbraeOverlap) {
       one.objects = std::move(objects);
     }
     const shadows::PreparedScene pone = shadows::prepare(one);
-    return shadows::GroundTruth(pone).visibility(depth, kW, kH, cam, light, kSamples, 1, to);
+    return shadows::GroundTruth(pone).visibility(kW, kH, cam, light, kSamples, 1, to);
   };
   const shadows::VisibilityImage both = truth_of(-1), upper = truth_of(0), lower = truth_of(1);
   const std::vector<std::uint8_t> mb = shadows::penumbra_mask(both, depth), mu = shadows::penumbra_mask(upper, depth),

@@ -328,7 +328,7 @@ TEST(Explain, TheTruthsRaysAddUpToItsImageAndNameTheTrianglesThatBlockThem) {
   constexpr int kSamples = 64;
   // Shadow maps and volumes draw the camera with different far planes (technique_camera).
   for (const std::string algo : {"pcf", "sv-zfail"}) {
-    // `render --truth-visibility`: the truth traced from that frame's depth buffer, as an EXR.
+    // `render --truth-visibility`: the truth of that frame's camera, as an EXR.
     const fs::path exr = fs::path(PENUMBRA_TEST_OUT_DIR) / "explain" / ("truth_" + algo + ".exr");
     fs::create_directories(exr.parent_path());
     std::vector<std::string> args_v = {"penumbra", "render", "--algo", algo, "--res", std::to_string(kW) + "x" + std::to_string(kH),

@@ -296,11 +296,12 @@ glm::vec3 pixel_point(const Rendered& r, int x, int y) {
 
 }  // namespace
 
-// The image path: points reconstructed from the rasterized depth buffer. Background pixels are
-// 1 and not surface; the occluder's top (the depth-reconstructed point sits on or under the
-// face) is exactly 1; floor pixels match the closed form at glm::unProject's point within 4
-// sigma, exactly where the whole neighbourhood is fully lit or shadowed.
-TEST(GroundTruth, ImageFromDepthBuffer) {
+// The image path: each pixel's own camera ray. Background pixels are 1 and not surface, and
+// the rasterizer saw background there too (but for a few silhouette pixels); the occluder's
+// top is exactly 1; floor pixels match the closed form at the rasterized depth's point
+// (glm::unProject) within 4 sigma, exactly where the whole neighbourhood is fully lit or
+// shadowed.
+TEST(GroundTruth, ImageFromCameraRays) {
   const glm::vec2 n2 = edge_normal(0.4);
   const int w = 96, h = 72, n = 256;
   const Rendered r = render_depth(edge_scene(n2), w, h);
@@ -310,21 +311,24 @@ TEST(GroundTruth, ImageFromDepthBuffer) {
     ASSERT_EQ(img.width, w);
     ASSERT_EQ(img.height, h);
     ASSERT_EQ(img.visibility.size(), static_cast<std::size_t>(w * h));
-    int background = 0, top = 0, floor = 0, exact = 0, penumbra = 0;
+    int background = 0, top = 0, floor = 0, exact = 0, penumbra = 0, disagree = 0;
     double penumbra_err = 0.0;
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
         const float d = r.fb.depth(x, y);
         const float v = img.visibility[i];
-        if (d >= 1.0f) {
+        if (!img.surface[i]) {
           EXPECT_EQ(v, 1.0f);
-          EXPECT_EQ(img.surface[i], 0);
           EXPECT_EQ(img.receives_light[i], 0);
           ++background;
+          disagree += d < 1.0f ? 1 : 0;
           continue;
         }
-        EXPECT_EQ(img.surface[i], 1);
+        if (d >= 1.0f) {
+          ++disagree;
+          continue;
+        }
         EXPECT_EQ(img.receives_light[i], 1);  // everything is under a downward-facing emitter
         const glm::vec3 p = pixel_point(r, x, y);
         if (std::fabs(p.y - kOccluderHeight) < 0.01f) {
@@ -348,6 +352,7 @@ TEST(GroundTruth, ImageFromDepthBuffer) {
         }
       }
     EXPECT_GT(background, 0);
+    EXPECT_LE(disagree, w * h / 200) << "pixels where the rasterizer and the camera ray disagree on background";
     EXPECT_GT(top, 200);
     EXPECT_GT(floor, 2000);
     EXPECT_GT(exact, 1500);
@@ -414,6 +419,7 @@ TEST(GroundTruth, ReceivesLightFlagAndMask) {
         ++floor;
       } else if (std::fabs(p.y - kOccluderHeight) < 0.01f) {
         EXPECT_EQ(img2.receives_light[i], 0) << x << "," << y;
+        EXPECT_EQ(img2.visibility[i], 0.0f) << "a surface facing away from the whole light is in shadow " << x << "," << y;
         ++top;
       }
     }
@@ -421,16 +427,82 @@ TEST(GroundTruth, ReceivesLightFlagAndMask) {
   EXPECT_GT(top, 100);
 }
 
+// Issue 22: the truth's shadow-ray offset comes from the hit, not from the depth buffer. A plate
+// 0.05 above a floor 1500 units from the origin, a near plane of 0.05 and a light at a grazing
+// slope of 0.01, so the plate's edge casts a 5-unit shadow on the floor beside it. The old
+// offset (1e-4 max|p| + 4 depth steps, over 0.15 here) lifted the rays' origin above the
+// plate and lit the whole strip. The oracle is the test's own: each pixel's floor point by a
+// ray-plane intersection in double, shadowed where the segment to the light crosses the plate's
+// rectangle both from the floor point and from the point 2e-3 above it (the largest offset the
+// test allows: at a slope of 0.01 it moves the shadow's edge by 0.2), lit where neither does.
+TEST(GroundTruth, ThinOccluderFarFromTheOriginCastsItsShadow) {
+  PreparedScene s;
+  s.objects.push_back(quad({1000, 0, -500}, {1000, 0, 0}, {0, 0, 1000}, {0, 1, 0}, false));
+  const float plate_y = 0.05f;
+  s.objects.push_back(quad({1490, plate_y, -10}, {10, 0, 0}, {0, 0, 20}, {0, 1, 0}, true));
+  const GroundTruth gt(s);
+  AreaLight L;
+  L.shape = LightShape::Sphere;
+  L.radius = 0.0f;
+  L.centre = glm::vec3(1500.0f - 5000.0f, plate_y + 50.0f, 0.0f);
+  scene::Camera c;
+  c.eye = glm::vec3(1503.0f, 8.0f, 12.0f);
+  c.target = glm::vec3(1503.0f, 0.0f, 0.0f);
+  c.near = 0.05f;
+  c.far = 100.0f;
+  const int w = 96, h = 72;
+  const CameraMatrices cam = camera_matrices(c, w, h);
+  const VisibilityImage img = gt.visibility(w, h, cam, L, 1);
+  const glm::dmat4 inv = glm::inverse(glm::dmat4(cam.view_projection));
+  const glm::dvec3 lc(L.centre);
+  int shadowed = 0, lit = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double nx = 2.0 * (x + 0.5) / w - 1.0, ny = 2.0 * (y + 0.5) / h - 1.0;
+      const glm::dvec4 a = inv * glm::dvec4(nx, ny, -1.0, 1.0), b = inv * glm::dvec4(nx, ny, 1.0, 1.0);
+      const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
+      const auto at_height = [&](double yy) { return pa + (pa.y - yy) / (pa.y - pb.y) * (pb - pa); };
+      const glm::dvec3 top = at_height(plate_y);
+      if (top.x >= 1490.0 && top.x <= 1500.0 && std::abs(top.z) <= 10.0) continue;   // the ray meets the plate
+      const glm::dvec3 q = at_height(0.0);
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      ASSERT_EQ(img.surface[i], 1) << x << "," << y;
+      // Whether the segment from q lifted by `lift` to the light crosses the plate.
+      const auto blocked = [&](double lift) {
+        const glm::dvec3 o = q + glm::dvec3(0.0, lift, 0.0);
+        const glm::dvec3 cross = o + ((plate_y - lift) / (lc.y - lift)) * (lc - o);
+        return cross.x > 1490.0 && cross.x < 1500.0 && std::abs(cross.z) < 10.0;
+      };
+      const bool low = blocked(0.0), high = blocked(2e-3);
+      if (low && high) {
+        EXPECT_EQ(img.visibility[i], 0.0f) << "floor point " << q.x << "," << q.z << " under the plate's shadow";
+        ++shadowed;
+      } else if (!low && !high) {
+        EXPECT_EQ(img.visibility[i], 1.0f) << "floor point " << q.x << "," << q.z;
+        ++lit;
+      }
+    }
+  EXPECT_GT(shadowed, 200);
+  EXPECT_GT(lit, 1000);
+  // The offset at a floor pixel: tiny against the plate's height, and the truth's own account.
+  const PixelTruth t = gt.trace_pixel(w, h, w / 2, h / 2, cam, L, 1);
+  ASSERT_TRUE(t.surface);
+  EXPECT_EQ(t.object, 0);
+  EXPECT_TRUE(t.have_normal);
+  EXPECT_GT(t.offset, 0.0);
+  EXPECT_LT(t.offset, 2e-3);
+  EXPECT_NEAR(t.point.y, 0.0, 1e-9);
+  EXPECT_GT(static_cast<double>(t.origin.y), 0.0);
+}
+
 // Clear errors (contract 5).
 TEST(GroundTruth, RejectsBadInput) {
   PreparedScene s = edge_scene(edge_normal(0.0));
   const GroundTruth gt(s);
   EXPECT_THROW(gt.visibility_at(glm::vec3(0), glm::vec3(0, 1, 0), rect_light(), 0), std::invalid_argument);
-  FramebufferDesc d;
-  d.width = d.height = 4;
-  d.depth = false;
-  const Framebuffer no_depth(d);
-  EXPECT_THROW(gt.visibility(no_depth, CameraMatrices{}, rect_light()), std::invalid_argument);
+  EXPECT_THROW(gt.visibility(-1, 4, CameraMatrices{}, rect_light()), std::invalid_argument);
+  EXPECT_THROW(gt.trace_pixel(4, 4, 4, 0, CameraMatrices{}, rect_light()), std::invalid_argument);
+  EXPECT_THROW(gt.trace_pixel(4, 4, 0, 0, CameraMatrices{}, rect_light(), 0), std::invalid_argument);
   s.objects[1].indices.push_back(17);
   s.objects[1].indices.push_back(0);
   s.objects[1].indices.push_back(1);
