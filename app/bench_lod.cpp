@@ -1,5 +1,6 @@
 // The LOD block of the bench: visibility of the simplified caster against the full caster.
 #include "app/bench_lod.h"
+#include "shaders/camera_depth.h"
 
 #include <algorithm>
 #include <chrono>
@@ -71,9 +72,9 @@ std::vector<std::uint8_t> floor_pixels(const scene::Scene& sc, int w, int h) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const float d = depth[static_cast<std::size_t>(y * w + x)];
-      if (!(d < 1.0f)) continue;
+      if (!shaders::camera_depth::is_surface(d)) continue;
       const glm::vec4 c = inv * glm::vec4((static_cast<float>(x) + 0.5f) / static_cast<float>(w) * 2.0f - 1.0f,
-                                          (static_cast<float>(y) + 0.5f) / static_cast<float>(h) * 2.0f - 1.0f, 2.0f * d - 1.0f, 1.0f);
+                                          (static_cast<float>(y) + 0.5f) / static_cast<float>(h) * 2.0f - 1.0f, shaders::camera_depth::ndc_z(d), 1.0f);
       m[static_cast<std::size_t>(y * w + x)] = std::abs(c.y / c.w) < 0.02f ? 1 : 0;
     }
   return m;

@@ -1,5 +1,6 @@
 // Pictures of every pass (app/pass_dump.h).
 #include "app/pass_dump.h"
+#include "shaders/camera_depth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -104,11 +105,13 @@ std::string num(double v) {
 
 }  // namespace
 
-Rgba8Picture depth_picture(const float* depth, int width, int height, const std::string& font, std::string* range) {
+Rgba8Picture depth_picture(const float* depth, int width, int height, const std::string& font, std::string* range,
+                           float clear) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
+  const auto drawn = [clear](float d) { return d == d && d != clear; };   // NaN is not (there is none: contract 3)
   float lo = std::numeric_limits<float>::infinity(), hi = -lo;
   for (std::size_t i = 0; i < n; ++i)
-    if (depth[i] < 1.0f) {   // NaN fails too (there is none: contract 3)
+    if (drawn(depth[i])) {
       lo = std::min(lo, depth[i]);
       hi = std::max(hi, depth[i]);
     }
@@ -126,7 +129,7 @@ Rgba8Picture depth_picture(const float* depth, int width, int height, const std:
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const float d = depth[static_cast<std::size_t>(y) * width + x];
-      if (!(d < 1.0f)) {
+      if (!drawn(d)) {
         c.set(x, y, 0, 0, 0);
         continue;
       }
@@ -135,7 +138,10 @@ Rgba8Picture depth_picture(const float* depth, int width, int height, const std:
     }
   const std::string l = any ? num(lo) : "-", h = any ? num(hi) : "-";
   colour_bar(c, "viridis", l, h, font);
-  if (range) *range = any ? "depth " + l + " to " + h + ", black: 1 (cleared)" : "every pixel at the cleared depth 1";
+  const std::string cleared = num(clear);
+  if (range)
+    *range = any ? "depth " + l + " to " + h + ", black: " + cleared + " (cleared)" + (clear == 0.0f ? "; reversed Z: nearer is larger" : "")
+                 : "every pixel at the cleared depth " + cleared;
   return c.bytes();
 }
 
@@ -480,7 +486,7 @@ void PassDump::after_pass(const std::string& pass, const Framebuffer& fb) {
   }
   if (!now.depth.empty() && now.depth != before_.depth) {
     std::string range;
-    const Rgba8Picture p = depth_picture(now.depth.data(), w, h, font_, &range);
+    const Rgba8Picture p = depth_picture(now.depth.data(), w, h, font_, &range, shaders::camera_depth::kClear);
     const std::string f = next_file(pass, "depth");
     write_picture((fs::path(dir_) / f).string(), p);
     add(pass, "depth", f, what_of("depth") + ", " + range);

@@ -104,9 +104,11 @@ struct Rgba8Picture {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgba;
 };
-// Depth in [0, 1), rows bottom-up: normalized between the smallest and largest depth below 1
-// (1, the clear value, is black), OpenImageIO's "viridis" map, with a bar labelled by the range.
-Rgba8Picture depth_picture(const float* depth, int width, int height, const std::string& font, std::string* range = nullptr);
+// Depth in [0, 1], rows bottom-up: normalized between the smallest and largest depth other than
+// `clear` (the clear value: black; 1 for light-space maps, camera_depth::kClear = 0 for the
+// camera's reversed Z), OpenImageIO's "viridis" map, with a bar labelled by the range.
+Rgba8Picture depth_picture(const float* depth, int width, int height, const std::string& font, std::string* range = nullptr,
+                           float clear = 1.0f);
 // Stencil counts, rows bottom-up: 0 green (lit), k = 1..127 red graded by k / max, wrapped
 // counts (128..255, a z-pass count below zero) blue; `range` gets "0 to max".
 Rgba8Picture stencil_picture(const std::uint8_t* stencil, int width, int height, std::string* range = nullptr);

@@ -1,5 +1,6 @@
 // `penumbra stress`: the invariants at every matrix point, the studies and the report.
 #include "app/cli_common.h"
+#include "shaders/camera_depth.h"
 #include "app/stress_command.h"
 #include "app/table.h"
 
@@ -339,7 +340,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
     std::size_t diff = 0, sky = 0;
     for (std::size_t i = 0; i < s.stencil.size(); ++i) {
       const bool d = (s.stencil[i] != 0) != (zf.fb.stencil_data()[i] != 0);
-      if (s.depth[i] < 1.0f) diff += d;
+      if (shaders::camera_depth::is_surface(s.depth[i])) diff += d;
       else sky += d;
     }
     if (zpass_valid && diff && pt.depth_limit)
@@ -622,17 +623,18 @@ StressTable wedge_study(bool quick, int threads, const std::vector<std::string>&
 }
 
 // The infinite far-plane projection's depth precision: the scene at distance d framed by a
-// narrow field of view, near n. Window depth of a point at eye distance z is
-// 1 - eps/2 - (1 - eps/2) n / z (eps = 2.4e-7, tweakedInfinitePerspective), infinity 1 - eps/2;
-// a D32F buffer resolves depth steps of 2^-24 near 1, so geometry at z resolves
-// dz = 2^-24 z^2 / n and merges with infinity where n / z < ~2^-24.
+// narrow field of view, near n. Under the camera's reversed Z (shaders/camera_depth.h) window
+// depth of a point at eye distance z is n / z, infinity 0; a D32F buffer keeps float's relative
+// precision there, so geometry at z resolves dz = 2^-24 z whatever n (under OpenGL's
+// convention it was 2^-24 z^2 / n, and the scene merged with infinity where n / z < ~2^-24).
 StressTable depth_study(bool quick, int threads, const std::vector<std::string>& algos) {
   StressTable t;
   t.title = "Infinite far plane: depth precision against camera distance / near";
   t.note = "Base scene, camera at distance d from its target with the field of view narrowed to keep the scene framed, "
            "near n. mask errors = pixels away from shadow edges whose stencil mask disagrees with the ray-traced "
-           "point-light truth. Theory: window depth 1 - eps/2 - (1 - eps/2) n/z, eps = 2.4e-7; a D32F step near 1 is "
-           "2^-24 = 6e-8, so depth resolves dz = 6e-8 z^2 / n and the scene merges with infinity when n/z < ~6e-8.";
+           "point-light truth. Theory: reversed Z, window depth n/z, a D32F step of a relative 2^-24 = 6e-8, so depth "
+           "resolves dz = 6e-8 z at any near plane (OpenGL's convention: 6e-8 z^2 / n, the scene merging with infinity "
+           "when n/z < ~6e-8).";
   t.header = {"d", "near", "n/d", "depth step at d", "zfail mask errors %", "zpass mask errors %", "pcf acne %"};
   const std::vector<float> ds = quick ? std::vector<float>{12.0f, 1e5f} : std::vector<float>{12.0f, 1e2f, 1e3f, 1e4f, 1e5f, 1e6f};
   const std::vector<float> ns = quick ? std::vector<float>{1e-4f} : std::vector<float>{1e-4f, 1e-2f, 1.0f};
@@ -648,7 +650,7 @@ StressTable depth_study(bool quick, int threads, const std::vector<std::string>&
       StressPoint pt = study_point(std::move(s), w, h, 1024);
       const shadows::PreparedScene ps = shadows::prepare(pt.scene);
       std::vector<std::string> row = {fmt("%g", d), fmt("%g", n), fmt("%.1e", double(n) / d),
-                                      fmt("%.2e", std::ldexp(1.0, -24) * double(d) * d / n)};
+                                      fmt("%.2e", std::ldexp(1.0, -24) * double(d))};
       for (const char* a : {"sv-zfail", "sv-zpass", "pcf"}) {
         if (std::find(algos.begin(), algos.end(), a) == algos.end()) { row.push_back("-"); continue; }
         const Rendered r = render(pt, ps, args_for(pt, a), threads);
@@ -905,11 +907,11 @@ std::string stress_markdown(const StressReport& r, const std::string& command) {
        "and needle triangles, edges pointing at the light, three triangles on an edge, every resolution and scale "
        "1e-3 .. 1e4. z-pass breaks, as the algorithm must, with the eye in a volume or the near plane through one "
        "(noted per point). Limits: the infinite projection's depth precision (table below: mask errors pass 1 % where "
-       "the depth step at the scene, 6e-8 z^2 / n, reaches ~5 units; at n/z <= 1e-7 the scene merges with infinity), "
+       "the depth step at the scene, under OpenGL's convention 6e-8 z^2 / n, reached ~5 units; reversed Z makes it 6e-8 z), "
        "and (as for every algorithm) the float geometry itself. Scenes far from the origin (coordinates near 1e6, "
        "float spacing 1/16) hold exactly since shadows::prepare moves the origin to the scene (a floating origin; "
        "before it, 4 % of the pixels were wrong there); depth ties between a front cap and the surface it lies on "
-       "resolve behind the surface (shaders::kFrontCapDepthOffset, 2^-22 of window depth).\n"
+       "resolve behind the surface (shaders::kFrontCapDepthScale: 1 - 2^-20 of the cap's reversed-Z depth).\n"
        "- **shadowmap / pcf**: acne is scale-invariant (the light frustum is fitted, depth normalized): ~2 % of lit "
        "pixels without bias at every scale 1e-3 .. 1e4 and elevation 3 .. 55 degrees, gone (<= 0.2 %) with the "
        "default offset (1.5, 64). The leak at scale 1e-3 (2.4 .. 7 %) is the ground truth's absolute offset "

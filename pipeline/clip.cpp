@@ -23,8 +23,8 @@ inline double plane_distance(const glm::vec4& p, int i, const ClipConfig& c) {
     case 2: return c.guard_x * w + x;
     case 3: return c.guard_y * w - y;
     case 4: return c.guard_y * w + y;
-    case 5: return w - z;  // far
-    case 6: return w + z;  // near
+    case 5: return w - z;  // z <= w
+    case 6: return c.z_from_zero ? z : w + z;  // z >= 0 (ZeroToOne) or z >= -w
   }
   return 0.0;
 }
@@ -44,6 +44,7 @@ ClipConfig make_clip_config(const Viewport& vp, bool depth_clamp) {
                         std::to_string(vp.x) + "," + std::to_string(vp.y) + ") is outside the supported range");
   ClipConfig c;
   c.clip_z = !depth_clamp;
+  c.z_from_zero = vp.clip_depth == ClipDepth::ZeroToOne;
   c.guard_x = 1.0f + 2.0f * kGuardBandPixels / static_cast<float>(vp.width);
   c.guard_y = 1.0f + 2.0f * kGuardBandPixels / static_cast<float>(vp.height);
   return c;

@@ -2,8 +2,8 @@
 //
 // Triangles that lie inside every plane pass untouched (the common case keeps exact
 // coordinates). Others are clipped against: w >= kMinW (so the divide never meets 0; w = 0
-// vertices of shadow volumes are ordinary input), the near and far planes -w <= z <= w
-// (skipped under depth clamp), and a guard band |x|, |y| <= g w that is wider than the
+// vertices of shadow volumes are ordinary input), the z planes -w <= z <= w
+// (0 <= z <= w under ClipDepth::ZeroToOne; skipped under depth clamp), and a guard band |x|, |y| <= g w that is wider than the
 // viewport, so x / y clipping only happens where window coordinates would overflow the
 // fixed-point range; pixels inside the viewport are decided by the exact rasterizer.
 #pragma once
@@ -28,6 +28,7 @@ inline constexpr int kMaxViewportSize = 16384;
 
 struct ClipConfig {
   bool clip_z = true;        // false under GL_DEPTH_CLAMP
+  bool z_from_zero = false;  // ClipDepth::ZeroToOne: the near-side z plane is z >= 0, not z >= -w
   float guard_x = 1.0f;      // g in |x| <= g w (NDC units)
   float guard_y = 1.0f;
 };

@@ -15,9 +15,11 @@ WindowVertex to_window(const glm::vec4& p, const Viewport& vp) {
   WindowVertex w;
   w.x = vp.x + (xn + 1.0) * 0.5 * vp.width;
   w.y = vp.y + (yn + 1.0) * 0.5 * vp.height;
-  // Depth range transform (GL 4.6 eq. 13.8). Under depth clamp z_ndc is unbounded; keep it
-  // finite so interpolation stays finite, the fragment's depth is clamped later anyway.
-  double z = vp.near + (static_cast<double>(vp.far) - vp.near) * (zn + 1.0) * 0.5;
+  // Depth range transform (GL 4.6 eq. 13.8; with GL_ZERO_TO_ONE z_ndc itself). Under depth
+  // clamp z_ndc is unbounded; keep it finite so interpolation stays finite, the fragment's
+  // depth is clamped later anyway.
+  const double zr = vp.clip_depth == ClipDepth::ZeroToOne ? zn : (zn + 1.0) * 0.5;
+  double z = vp.near + (static_cast<double>(vp.far) - vp.near) * zr;
   z = std::clamp(z, -1e30, 1e30);
   w.z = static_cast<float>(z);
   w.inv_w = static_cast<float>(std::min(inv_w, 1e30));

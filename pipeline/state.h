@@ -93,10 +93,20 @@ struct RasterState {
   float point_size = 1.0f;         // gl_PointSize when the program does not write it
 };
 
-// glViewport + glDepthRange. A zero-sized viewport means "the whole framebuffer".
+// glClipControl's depth mode: the clip volume's z range and the depth range transform.
+//   NegativeOneToOne (OpenGL's default): -w <= z <= w, window z = n + (f - n) (z / w + 1) / 2.
+//   ZeroToOne (GL_ZERO_TO_ONE, Direct3D's): 0 <= z <= w, window z = n + (f - n) z / w.
+// With a reversed projection (near plane -> 1, infinity -> 0) ZeroToOne lets a float depth
+// buffer keep its relative precision at every distance: no "+ 1" rounds the small depths of far
+// points away (shadows/camera_depth.h).
+enum class ClipDepth : std::uint8_t { NegativeOneToOne, ZeroToOne };
+
+// glViewport + glDepthRange (+ glClipControl's depth mode). A zero-sized viewport means "the
+// whole framebuffer".
 struct Viewport {
   int x = 0, y = 0, width = 0, height = 0;
   float near = 0.0f, far = 1.0f;
+  ClipDepth clip_depth = ClipDepth::NegativeOneToOne;
 };
 
 struct DrawState {

@@ -39,6 +39,7 @@
 #include <glm/vec4.hpp>
 
 #include "pipeline/draw.h"
+#include "shaders/camera_depth.h"
 #include "shaders/shadow_volume_shaders.h"
 #include "shadows/wedge_coverage.h"
 
@@ -542,7 +543,7 @@ inline float wedge_contribution(const glm::vec3& p, const WedgeData& w, const We
 // The scene point of a pixel (report 3.2.4: "read from a depth buffer of the scene"): window
 // depth d at the pixel centre through the inverse view-projection (viewport = the whole buffer,
 // depth range [0, 1]). The umbra quads and the wedges both read it through this one function,
-// so the side tests of the same pixel see the same bits. False for background (d >= 1).
+// so the side tests of the same pixel see the same bits. False for background (camera_depth::is_surface).
 struct ScenePoints {
   const float* depth = nullptr;   // the depth buffer, width per row, row 0 at the bottom
   int width = 0;
@@ -551,8 +552,8 @@ struct ScenePoints {
 
   bool point(const FragCoord& f, glm::vec3& p) const {
     const float d = depth[static_cast<std::size_t>(f.pixel.y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(f.pixel.x)];
-    if (!(d < 1.0f)) return false;
-    const glm::vec4 ndc(f.coord.x * sx - 1.0f, f.coord.y * sy - 1.0f, 2.0f * d - 1.0f, 1.0f);
+    if (!camera_depth::is_surface(d)) return false;
+    const glm::vec4 ndc(f.coord.x * sx - 1.0f, f.coord.y * sy - 1.0f, camera_depth::ndc_z(d), 1.0f);
     const glm::vec4 w = inverse_view_projection * ndc;
     if (!(w.w != 0.0f)) return false;
     p = glm::vec3(w) / w.w;
@@ -717,15 +718,15 @@ struct UmbraVS {
   UmbraVaryings operator()(const UmbraMeshVertex& v) const { return {view_projection * v.world, v.quad_normal}; }
 };
 
-// Caps behind the scene point (drawn with depth func GEqual): +1 front, -1 back. Background
-// pixels (depth 1, which a far cap clamped to depth 1 would pass) are not counted.
+// Caps behind the scene point (drawn with camera_depth::kFartherOrEqual): +1 front, -1 back.
+// Background pixels (depth 0, which a far cap clamped to depth 0 would pass) are not counted.
 struct UmbraCapFS {
   const float* depth = nullptr;   // the depth buffer, `width` per row
   int width = 0;
   FragmentOutput operator()(const UmbraVaryings&, const FragCoord& f) const {
     FragmentOutput o;
     const float d = depth[static_cast<std::size_t>(f.pixel.y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(f.pixel.x)];
-    if (d < 1.0f) o.color[1].x = f.front_facing ? 1.0f : -1.0f;
+    if (camera_depth::is_surface(d)) o.color[1].x = f.front_facing ? 1.0f : -1.0f;
     return o;
   }
 };

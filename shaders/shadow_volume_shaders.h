@@ -50,14 +50,18 @@ struct ClipSpaceVS {
 // visible triangle it lies behind (a depth tie below float resolution); z-fail then does not
 // count it and the pixel counts -1 (found by the stress matrix; regression test
 // StressMatrix.ZPassEqualsZFailAtTheCameraSilhouetteTie). Exactly, a front cap
-// is never in front of the visible surface of a closed caster, so the cap is pushed back by a
-// constant window depth: clip z += 2 * offset * w moves z / w by 2 * offset, window z by offset
-// (2^-22: 4 ulps of depth in [0.5, 1), above the few-ulp rounding of two interpolations). Side
-// faces and the back cap (w = 0) are untouched, so no shadow boundary moves.
-inline constexpr float kFrontCapDepthOffset = 0x1p-22f;
+// is never in front of the visible surface of a closed caster, so the cap is pushed back. Under
+// the camera's reversed Z (camera_depth.h) a finite point's clip z is near (the projection's z
+// row is (0, 0, 0, near)) and its window depth near / distance, so scaling clip z by
+// kFrontCapDepthScale = 1 - 2^-20 scales the cap's window depth by that factor everywhere on
+// it: 8 to 16 ulps of the depth at every pixel, above the few-ulp rounding of two
+// interpolations, and one millionth of the distance (1.4e-3 units at 1500; the old constant
+// window offset of 2^-22 was 13.7 units there with a near plane of 0.05). Side faces and the
+// back cap (w = 0, clip z = 0) are untouched, so no shadow boundary moves.
+inline constexpr float kFrontCapDepthScale = 1.0f - 0x1p-20f;
 inline glm::vec4 volume_clip(const glm::mat4& view_projection, const glm::vec4& p, bool front_cap) {
   glm::vec4 c = view_projection * p;
-  if (front_cap) c.z += 2.0f * kFrontCapDepthOffset * c.w;
+  if (front_cap) c.z *= kFrontCapDepthScale;
   return c;
 }
 

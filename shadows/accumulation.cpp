@@ -6,6 +6,7 @@
 
 #include "pipeline/sampler.h"
 #include "pipeline/texture.h"
+#include "shaders/camera_depth.h"
 #include "shaders/shadow_map_shaders.h"
 #include "shadows/frame_skeleton.h"
 
@@ -77,10 +78,10 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
   });
 
   f.pass("samples", [&] {
-    DrawState add;
+    DrawState add = shaders::camera_depth::camera_state();
     add.depth.test = true;
     add.depth.write = false;
-    add.depth.func = CompareFunc::LEqual;
+    add.depth.func = shaders::camera_depth::kNearerOrEqual;
     add.raster.cull = CullMode::Back;
     add.color_mask[0] = add.color_mask[2] = ColorMask::none();
     add.blend[1].enable = true;
@@ -112,10 +113,10 @@ void AccumulationTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
 
   f.pass("lit", [&] {
     p.copy_color(vis_, fb.color(1));
-    DrawState lit;
+    DrawState lit = shaders::camera_depth::camera_state();
     lit.depth.test = true;
     lit.depth.write = false;
-    lit.depth.func = CompareFunc::LEqual;
+    lit.depth.func = shaders::camera_depth::kNearerOrEqual;
     lit.raster.cull = CullMode::Back;
     lit.color_mask[0] = ColorMask::none();
     const glm::vec3 lc = s.light.color * s.light.intensity;

@@ -33,11 +33,12 @@ BoundingSphere world_bounding_sphere(const DrawableObject& o) {
 
 bool volume_can_reach_view(const BoundingSphere& b, const glm::vec4& light, const glm::mat4& view_projection,
                            bool depth_clamp) {
-  // Gribb-Hartmann: clip-space plane k of GL's cube (w + x >= 0, w - x >= 0, w + y, w - y,
-  // w + z >= 0) in world space is row 3 +- row i of the view-projection matrix.
+  // Gribb-Hartmann: clip-space plane k of the clip volume (w + x >= 0, w - x >= 0, w + y,
+  // w - y, and the near plane w - z >= 0 of the camera's reversed Z in GL_ZERO_TO_ONE,
+  // shaders/camera_depth.h) in world space is row 3 +- row i of the view-projection matrix.
   const glm::dmat4 m(view_projection);
   auto row = [&](int i) { return glm::dvec4(m[0][i], m[1][i], m[2][i], m[3][i]); };
-  const glm::dvec4 planes[5] = {row(3) + row(0), row(3) - row(0), row(3) + row(1), row(3) - row(1), row(3) + row(2)};
+  const glm::dvec4 planes[5] = {row(3) + row(0), row(3) - row(0), row(3) + row(1), row(3) - row(1), row(3) - row(2)};
   const glm::dvec3 l(light);
   const double lw = light.w;
   // Extrusion direction of a point q: q w - l (shaders/shadow_volume_shaders.h extrude_to_infinity).

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "pipeline/draw_profile.h"
+#include "shaders/camera_depth.h"
 #include "pipeline/image_io.h"
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -112,9 +113,13 @@ PreparedScene prepare(const scene::Scene& s) {
 CameraMatrices camera_matrices(const scene::Camera& c, int width, int height) {
   CameraMatrices m;
   m.view = glm::lookAt(c.eye, c.target, c.up);
-  m.projection = glm::perspective(glm::radians(c.fov_y_degrees), static_cast<float>(width) / static_cast<float>(height),
-                                  c.near, c.far);
+  // Reversed Z in GL_ZERO_TO_ONE (shaders/camera_depth.h): glm's zero-to-one projection with
+  // near and far swapped maps the near plane to 1 and the far plane to 0.
+  m.projection = glm::perspectiveRH_ZO(glm::radians(c.fov_y_degrees), static_cast<float>(width) / static_cast<float>(height),
+                                       c.far, c.near);
   m.view_projection = m.projection * m.view;
+  m.ndc_near_z = 1.0f;
+  m.ndc_far_z = 0.0f;
   return m;
 }
 
@@ -179,7 +184,7 @@ void render_unshadowed(Pipeline& p, Framebuffer& fb, const PreparedScene& s, con
   f.pass("lit", [&] {
     const CameraMatrices cam = f.camera(s.camera);
     f.clear(kColor | kVisibility | kDepth);
-    DrawState st;
+    DrawState st = shaders::camera_depth::camera_state();
     st.depth.test = true;
     st.raster.cull = CullMode::Back;
     for (const auto& obj : s.objects) {

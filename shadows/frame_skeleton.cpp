@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "shaders/camera_depth.h"
 #include "shaders/basic.h"
 #include "shadows/shadow_volume.h"
 
@@ -40,7 +41,7 @@ struct AmbientFS {
 }  // namespace
 
 void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam, Prepass what) {
-  DrawState st;
+  DrawState st = shaders::camera_depth::camera_state();
   st.depth.test = true;
   st.raster.cull = CullMode::Back;
   if (what == Prepass::DepthOnly) {
@@ -79,7 +80,7 @@ void FrameSkeleton::clear(unsigned targets) {
   if (targets & kColor) p_.clear_color(fb_, 0, o_.clear_color);
   if ((targets & kVisibility) && fb_.has_color(1)) p_.clear_color(fb_, 1, glm::vec4(1.0f));
   if (targets & kRadiance) p_.clear_color(fb_, 2, glm::vec4(0.0f));
-  if (targets & kDepth) p_.clear_depth(fb_, 1.0f);
+  if (targets & kDepth) p_.clear_depth(fb_, shaders::camera_depth::kClear);
   if (targets & kStencil) p_.clear_stencil(fb_, 0);
 }
 

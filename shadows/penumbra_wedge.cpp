@@ -11,6 +11,7 @@
 #include <glm/trigonometric.hpp>
 
 #include "pipeline/draw_profile.h"
+#include "shaders/camera_depth.h"
 #include "shadows/frame_skeleton.h"
 #include "shadows/shadow_map.h"
 #include "shadows/wedge_culling.h"
@@ -158,7 +159,7 @@ bool eye_outside_volumes(const ObjectExtent& e, const glm::vec3& c, const glm::v
 // vertex that clipping (at w ~ 0, near the horizon) leaves in float can fall outside it and
 // cut a far cap or wedge off at a random place along its edge.
 DrawState additive_visibility_state() {
-  DrawState st;
+  DrawState st = shaders::camera_depth::camera_state();
   st.raster.depth_clamp = true;
   st.color_mask[0] = st.color_mask[2] = st.color_mask[3] = ColorMask::none();
   st.blend[1].enable = true;
@@ -320,16 +321,18 @@ void PenumbraWedgeTechnique::umbra_pass(Pipeline& p, Framebuffer& f, const Prepa
   DrawState caps = additive_visibility_state();
   caps.depth.test = true;
   caps.depth.write = false;
-  caps.depth.func = CompareFunc::GEqual;   // z-fail counts where Less fails
+  caps.depth.func = shaders::camera_depth::kFartherOrEqual;   // z-fail counts where kNearer fails
   // Quads: the float side test decides (UmbraQuadFS); the depth test, pushed a pixel's slope
   // and 64 ulps past the quad, only drops fragments that test could not count.
   DrawState quads = additive_visibility_state();
   quads.depth.test = true;
   quads.depth.write = false;
-  quads.depth.func = zpass ? CompareFunc::LEqual : CompareFunc::GEqual;
+  quads.depth.func = zpass ? shaders::camera_depth::kNearerOrEqual : shaders::camera_depth::kFartherOrEqual;
   quads.raster.polygon_offset = true;
-  quads.raster.offset_factor = zpass ? -1.0f : 1.0f;
-  quads.raster.offset_units = zpass ? -64.0f : 64.0f;
+  // The offset's sign: z-pass pushes the quads towards the camera, z-fail away from it.
+  const float push = zpass ? -shaders::camera_depth::kAway : shaders::camera_depth::kAway;
+  quads.raster.offset_factor = push;
+  quads.raster.offset_units = 64.0f * push;
   const shaders::UmbraCapFS cfs{f.depth_data().data(), f.width()};
   shaders::UmbraQuadFS qfs;
   qfs.scene = scene_;
@@ -395,7 +398,7 @@ void PenumbraWedgeTechnique::wedge_passes(Pipeline& p, Framebuffer& f, const Pre
     st.depth.test = true;
     st.depth.write = false;
     // Outside: entries in front of the scene point. Near the eye: exits behind it.
-    st.depth.func = outside ? CompareFunc::LEqual : CompareFunc::GEqual;
+    st.depth.func = outside ? shaders::camera_depth::kNearerOrEqual : shaders::camera_depth::kFartherOrEqual;
     st.raster.cull = outside ? CullMode::Back : CullMode::Front;
     std::uint64_t drawn = 0;
     for (std::size_t oi = 0; oi < s.objects.size(); ++oi) {
@@ -457,7 +460,7 @@ void PenumbraWedgeTechnique::render_impl(Pipeline& p, Framebuffer& fb, const Pre
       const int vh = std::max(1, static_cast<int>(std::lround(static_cast<double>(o.height) * cfg.visibility_scale)));
       if (vis_fb_.width() != vw || vis_fb_.height() != vh) vis_fb_ = make_frame_buffer(vw, vh);
       vis_fb_.set_clear_touched_only(o.clear_touched_only);
-      p.clear_depth(vis_fb_, 1.0f);
+      p.clear_depth(vis_fb_, shaders::camera_depth::kClear);
       depth_prepass(p, vis_fb_, s, cam, Prepass::DepthOnly);
       vf = &vis_fb_;
     }
@@ -514,10 +517,10 @@ void PenumbraWedgeTechnique::render_impl(Pipeline& p, Framebuffer& fb, const Pre
     fs.light_position = light.centre;
     fs.light_color = s.light.color * s.light.intensity;
     fs.ambient = s.ambient;
-    DrawState lit;
+    DrawState lit = shaders::camera_depth::camera_state();
     lit.depth.test = true;
     lit.depth.write = false;
-    lit.depth.func = CompareFunc::LEqual;
+    lit.depth.func = shaders::camera_depth::kNearerOrEqual;
     lit.raster.cull = CullMode::Back;
     lit.color_mask[0] = lit.color_mask[3] = ColorMask::none();
     for (const auto& obj : s.objects) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "shaders/camera_depth.h"
 #include "shaders/pcss_shaders.h"
 #include "shaders/shadow_cube_shaders.h"
 #include "shaders/shadow_map_shaders.h"
@@ -20,7 +21,7 @@ namespace {
 template <class FS>
 void draw_receivers(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam,
                     const LightView& lv, FS fs) {
-  DrawState st;
+  DrawState st = shaders::camera_depth::camera_state();
   st.depth.test = true;
   st.raster.cull = CullMode::Back;
   // The receivers' outputs 2 and 3 are zeros that no shadow-map frame reads (the display is
@@ -273,7 +274,7 @@ void ShadowMapTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedScen
     const glm::vec3 lc = s.light.color * s.light.intensity;
     const bool lfr = cfg.light_facing_rejection;
     if (used_cube_) {
-      DrawState st;
+      DrawState st = shaders::camera_depth::camera_state();
       st.depth.test = true;
       st.raster.cull = CullMode::Back;
       if (cfg.filter == ShadowFilter::Pcss) {

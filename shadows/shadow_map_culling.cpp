@@ -30,9 +30,11 @@ ReceiverVolume receiver_volume(const glm::mat4& view_projection, const glm::dvec
   ReceiverVolume v;
   const glm::dmat4 m(view_projection);
   if (!std::isfinite(glm::determinant(m)) || !(std::abs(glm::determinant(m)) > 0.0)) return v;
-  // Gribb-Hartmann: w + x >= 0, w - x >= 0, ... as world planes (rows of the matrix), then the box.
+  // Gribb-Hartmann: w + x >= 0, w - x >= 0, ... as world planes (rows of the matrix), then the
+  // box. The camera's clip volume is GL_ZERO_TO_ONE's (shaders/camera_depth.h): z >= 0 (the far
+  // plane of its reversed Z) and w - z >= 0 (the near plane).
   const glm::dvec4 r0 = row(m, 0), r1 = row(m, 1), r2 = row(m, 2), r3 = row(m, 3);
-  const std::array<glm::dvec4, 12> planes = {r3 + r0, r3 - r0, r3 + r1, r3 - r1, r3 + r2, r3 - r2,
+  const std::array<glm::dvec4, 12> planes = {r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2, r3 - r2,
                                               glm::dvec4(1, 0, 0, -box_lo.x), glm::dvec4(-1, 0, 0, box_hi.x),
                                               glm::dvec4(0, 1, 0, -box_lo.y), glm::dvec4(0, -1, 0, box_hi.y),
                                               glm::dvec4(0, 0, 1, -box_lo.z), glm::dvec4(0, 0, -1, box_hi.z)};

@@ -1,11 +1,13 @@
 // Stencil shadow volume passes.
 #include "shadows/shadow_volume.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "shaders/camera_depth.h"
 #include "shaders/shadow_volume_shaders.h"
 #include "shadows/caster_culling.h"
 #include "shadows/frame_skeleton.h"
@@ -62,19 +64,23 @@ glm::vec4 homogeneous_light(const scene::Light& l) {
 CameraMatrices camera_matrices_infinite(const scene::Camera& c, int width, int height) {
   CameraMatrices m;
   m.view = glm::lookAt(c.eye, c.target, c.up);
-  // Everitt & Kilgard (2002): an epsilon keeps points at infinity inside the far plane
-  // (z = (1 - eps) w) despite rounding. Their few-ulp epsilon (2.4e-7) is not enough here: a
-  // point at infinity near the horizon has w -> 0 while the rounding of its clip z and w stays
-  // ~1e-7 of the vector's length, so once clipping moves a vertex to the guard band (w down to
-  // |x| / g, g = 1 + 2 * 16384 px / viewport) its z / w is off by up to ~1e-6 g and the far
-  // plane cuts far caps inside the viewport (regression test
-  // ShadowVolume.InfiniteFarPlaneKeepsFarCapsNearTheHorizon). 2^-8 exceeds that bound for
-  // viewports down to 16 px and costs 0.2% of the depth range (finite points keep depth
-  // (1 - eps / 2)(1 - near / d) < the depth of infinity).
-  m.projection = glm::tweakedInfinitePerspective(glm::radians(c.fov_y_degrees),
-                                                 static_cast<float>(width) / static_cast<float>(height), c.near,
-                                                 kInfiniteFarEpsilon);
+  // Eq. 2.3's infinite far plane, reversed in GL_ZERO_TO_ONE (shaders/camera_depth.h): clip
+  // z = near w_eye, clip w = -z_eye, so window depth is near / distance and a point at infinity
+  // (w_eye = 0) has clip z = 0 exactly: on the far plane z >= 0, whatever the rounding of its
+  // x, y and w. Everitt & Kilgard's epsilon (z = (1 - eps) w) is not needed: under OpenGL's
+  // convention rounding moved such points past the far plane, which cut far caps near the
+  // horizon once clipping took a vertex to the guard band (regression test
+  // ShadowVolume.InfiniteFarPlaneKeepsFarCapsNearTheHorizon; it needed eps = 2^-8 there).
+  const float t = std::tan(0.5f * glm::radians(c.fov_y_degrees));
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  m.projection = glm::mat4(0.0f);
+  m.projection[0][0] = 1.0f / (aspect * t);
+  m.projection[1][1] = 1.0f / t;
+  m.projection[2][3] = -1.0f;
+  m.projection[3][2] = c.near;
   m.view_projection = m.projection * m.view;
+  m.ndc_near_z = 1.0f;
+  m.ndc_far_z = 0.0f;
   return m;
 }
 
@@ -186,10 +192,10 @@ VolumeCount count_volume(const DrawableObject& o, const glm::vec4& light) {
 void ShadowVolumeTechnique::stencil_volumes(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const glm::vec4& light,
                                             const CameraMatrices& cam, const ShadowVolumeSettings& cfg) {
   p.clear_stencil(fb, 0);
-  DrawState st;
+  DrawState st = shaders::camera_depth::camera_state();
   st.depth.test = true;
   st.depth.write = false;
-  st.depth.func = CompareFunc::Less;
+  st.depth.func = shaders::camera_depth::kNearer;
   for (auto& m : st.color_mask) m = ColorMask::none();
   st.raster.cull = CullMode::None;
   st.raster.depth_clamp = cfg.far == VolumeFar::DepthClamp;
@@ -250,10 +256,10 @@ void ShadowVolumeTechnique::render(Pipeline& p, Framebuffer& fb, const PreparedS
     const glm::vec4 lh = homogeneous_light(lights[li]);
     f.time_into(volumes_ms, "volumes", [&] { stencil_volumes(p, fb, s, lh, cam, cfg); });
     f.time_into(lit_ms, "lit", [&] {
-      DrawState st;
+      DrawState st = shaders::camera_depth::camera_state();
       st.depth.test = true;
       st.depth.write = false;
-      st.depth.func = CompareFunc::LEqual;
+      st.depth.func = shaders::camera_depth::kNearerOrEqual;
       st.raster.cull = CullMode::Back;
       st.stencil.test = true;
       st.stencil.front.func = st.stencil.back.func = CompareFunc::Equal;   // lit where the count is 0

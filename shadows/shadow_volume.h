@@ -94,9 +94,6 @@ glm::vec4 homogeneous_light(const scene::Light& l);
 
 // The camera with an infinite far plane (eq. 2.3): used by every pass of the technique so the
 // depths of the pre-pass, the volumes and the lit pass agree.
-// The epsilon of the tweaked infinite projection (points at infinity have z = (1 - eps) w);
-// why it is 2^-8 and not a few ulps: camera_matrices_infinite in shadow_volume.cpp.
-inline constexpr float kInfiniteFarEpsilon = 1.0f / 256.0f;
 // Polygon offset units (GL's r: one step of the float depth buffer at the primitive's depth)
 // that the volume pass adds to every volume triangle, so that a depth tie between a volume face
 // and the surface it lies on resolves as "behind the surface" in both countings. Without it the

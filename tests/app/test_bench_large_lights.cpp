@@ -15,6 +15,7 @@
 
 #include <glm/matrix.hpp>
 
+#include "shaders/camera_depth.h"
 #include "app/bench_command.h"
 #include "app/bench_large_lights.h"
 #include "app/render_algo.h"
@@ -238,8 +239,8 @@ TEST(BenchLargeLights, SlabsPenumbraeOverlap) {
   const glm::mat4 inv = glm::inverse(cam.view_projection);
   auto on_floor = [&](int x, int y) {
     const float d = depth[static_cast<std::size_t>(y * kW + x)];
-    const glm::vec4 c = inv * glm::vec4((static_cast<float>(x) + 0.5f) / kW * 2.0f - 1.0f, (static_cast<float>(y) + 0.5f) / kH * 2.0f - 1.0f, 2.0f * d - 1.0f, 1.0f);
-    return d < 1.0f && std::abs(c.y / c.w) < 0.02f;
+    const glm::vec4 c = inv * glm::vec4((static_cast<float>(x) + 0.5f) / kW * 2.0f - 1.0f, (static_cast<float>(y) + 0.5f) / kH * 2.0f - 1.0f, shaders::camera_depth::ndc_z(d), 1.0f);
+    return shaders::camera_depth::is_surface(d) && std::abs(c.y / c.w) < 0.02f;
   };
   std::size_t in_both = 0, shared_blocking = 0, pen_u = 0, pen_l = 0;
   for (int y = 0; y < kH; ++y)

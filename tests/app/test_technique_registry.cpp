@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "shaders/camera_depth.h"
 #include "app/render_algo.h"
 #include "scene/scene.h"
 #include "shaders/basic.h"
@@ -52,7 +53,7 @@ class FlatTechnique final : public shadows::TechniqueWith<FlatSettings> {
     f.pass("lit", [&] {
       const shadows::CameraMatrices cam = f.camera(fr.scene.camera);
       f.clear(shadows::kColor | shadows::kVisibility | shadows::kDepth);
-      DrawState st;
+      DrawState st = shaders::camera_depth::camera_state();   // the camera's reversed Z
       st.depth.test = true;
       st.raster.cull = CullMode::Back;
       if (!settings().write_visibility) st.color_mask[1] = ColorMask::none();
@@ -159,7 +160,7 @@ TEST(TechniqueRegistry, TestTechniqueRendersThroughRenderAlgorithm) {
     std::size_t surface = 0, sky = 0;
     const auto& vis = fb.color(1).floats();
     for (std::size_t i = 0; i < fb.depth_data().size(); ++i) {
-      const bool drawn = fb.depth_data()[i] < 1.0f;
+      const bool drawn = shaders::camera_depth::is_surface(fb.depth_data()[i]);
       (drawn ? surface : sky) += 1;
       EXPECT_EQ(vis[i], drawn && write ? 0.25f : 1.0f) << "pixel " << i;
       if (vis[i] != (drawn && write ? 0.25f : 1.0f)) break;

@@ -165,6 +165,7 @@ DrawState pick_state(FuzzedDataProvider& d) {
     st.raster.offset_units = pick_float(d);
   }
   st.raster.depth_clamp = d.ConsumeBool();
+  st.viewport.clip_depth = d.ConsumeBool() ? ClipDepth::ZeroToOne : ClipDepth::NegativeOneToOne;
   st.raster.scissor_test = d.ConsumeBool();
   if (st.raster.scissor_test)
     st.raster.scissor = {d.ConsumeIntegralInRange(-20, 30), d.ConsumeIntegralInRange(-20, 30),
@@ -345,10 +346,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "vertex %zu: pos (%a, %a, %a, %a) color (%g, %g, %g, %g)\n", i, verts[i].pos.x, verts[i].pos.y,
                    verts[i].pos.z, verts[i].pos.w, verts[i].color.r, verts[i].color.g, verts[i].color.b, verts[i].color.a);
     for (const Command& c : cmds) {
-      std::fprintf(stderr, "draw: shader %d topology %s, %zu indices, first %u count %u, viewport %d %d %d %d [%g, %g], clamp %d\n",
+      std::fprintf(stderr, "draw: shader %d topology %s, %zu indices, first %u count %u, viewport %d %d %d %d [%g, %g], clamp %d, zero-to-one %d\n",
                    c.shader, to_string(c.mesh.topology), c.mesh.indices.size(), c.mesh.first, c.mesh.count, c.state.viewport.x,
                    c.state.viewport.y, c.state.viewport.width, c.state.viewport.height, c.state.viewport.near,
-                   c.state.viewport.far, c.state.raster.depth_clamp);
+                   c.state.viewport.far, c.state.raster.depth_clamp, c.state.viewport.clip_depth == ClipDepth::ZeroToOne);
       for (std::uint32_t i : c.mesh.indices) std::fprintf(stderr, " %u", i);
       std::fprintf(stderr, "\n");
     }

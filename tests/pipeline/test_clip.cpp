@@ -956,3 +956,52 @@ TEST(ClipNonFinite, SnapSaturatesFarPastTheGuardBand) {
   const WindowVertex w[3] = {{-7.56317e20, 3.0, 0.5f, 1.0f}, {10.0, 2.0, 0.5f, 1.0f}, {4.0, 9.0, 0.5f, 1.0f}};
   EXPECT_NE(signed_area2(w), 0);
 }
+
+// glClipControl's depth mode (Viewport::clip_depth). Under ZeroToOne window depth is z / w
+// itself (the depth range transform without "+ 1"), the near-side z plane is z >= 0, and a
+// reversed projection's depth near / d is the correctly rounded float of near / d at every
+// distance (shaders/camera_depth.h).
+TEST(ClipControl, ZeroToOneWindowDepthIsZOverW) {
+  Viewport gl;
+  gl.width = gl.height = 8;
+  Viewport zo = gl;
+  zo.clip_depth = ClipDepth::ZeroToOne;
+  EXPECT_EQ(to_window({0.0f, 0.0f, 0.25f, 0.5f}, gl).z, 0.75f);
+  EXPECT_EQ(to_window({0.0f, 0.0f, 0.25f, 0.5f}, zo).z, 0.5f);
+  // The reversed projection's depth: clip z = near, w = d.
+  const float near = 0.05f;
+  for (float d : {0.05f, 1.0f, 3.7f, 1500.0f, 1e5f, 1e7f}) {
+    const float want = static_cast<float>(static_cast<double>(near) / static_cast<double>(d));
+    EXPECT_EQ(to_window({0.0f, 0.0f, near, d}, zo).z, want) << d;
+    EXPECT_GT(to_window({0.0f, 0.0f, near, d}, zo).z, 0.0f) << d;
+  }
+  // Adjacent distances 1500 and 1500 + 1e-3 stay apart (under OpenGL's default the step there
+  // is d^2 / near 2^-24, 2.7 units).
+  EXPECT_LT(to_window({0.0f, 0.0f, near, 1500.001f}, zo).z, to_window({0.0f, 0.0f, near, 1500.0f}, zo).z);
+}
+
+TEST(ClipControl, ZeroToOneClipsAtZEqualsZero) {
+  Viewport zo;
+  zo.width = zo.height = 8;
+  zo.clip_depth = ClipDepth::ZeroToOne;
+  const ClipConfig c0 = make_clip_config(zo, false), cgl = make_clip_config([] {
+    Viewport v;
+    v.width = v.height = 8;
+    return v;
+  }(), false);
+  EXPECT_NE(outcode({0.0f, 0.0f, -0.1f, 1.0f}, c0), 0u);
+  EXPECT_EQ(outcode({0.0f, 0.0f, -0.1f, 1.0f}, cgl), 0u);
+  EXPECT_EQ(outcode({0.0f, 0.0f, 0.0f, 1.0f}, c0), 0u) << "z = 0 (a point at infinity of a reversed projection) is inside";
+  EXPECT_EQ(outcode({0.0f, 0.0f, 1.0f, 1.0f}, c0), 0u);
+  EXPECT_NE(outcode({0.0f, 0.0f, 1.1f, 1.0f}, c0), 0u);
+  EXPECT_EQ(outcode({0.0f, 0.0f, -0.1f, 1.0f}, make_clip_config(zo, true)), 0u) << "depth clamp turns the z planes off";
+  // A triangle from z = -0.5 to 0.5 across the viewport: ZeroToOne keeps only the half with
+  // z >= 0 (its fragments' depths are >= 0), OpenGL's default all of it.
+  const Tri t = {glm::vec4(-1.0f, -1.0f, -0.5f, 1.0f), glm::vec4(1.0f, -1.0f, 0.5f, 1.0f), glm::vec4(1.0f, 1.0f, 0.5f, 1.0f)};
+  Viewport gl;
+  gl.width = gl.height = 8;
+  const std::vector<RasterFragment> a = rasterize_triangle(t, zo), b = rasterize_triangle(t, gl);
+  EXPECT_GT(a.size(), 0u);
+  EXPECT_LT(a.size(), b.size());
+  for (const RasterFragment& f : a) EXPECT_GE(f.depth, -1e-6f) << f.x << "," << f.y;
+}

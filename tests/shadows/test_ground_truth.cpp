@@ -12,6 +12,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "shaders/camera_depth.h"
 #include "pipeline/image_io.h"
 #include "scene/scene.h"
 #include "shadows/error_metrics.h"
@@ -291,7 +292,7 @@ Rendered render_depth(const PreparedScene& s, int w, int h) {
 glm::vec3 pixel_point(const Rendered& r, int x, int y) {
   const glm::vec3 win(static_cast<float>(x) + 0.5f, static_cast<float>(y) + 0.5f, r.fb.depth(x, y));
   const glm::vec4 viewport(0.0f, 0.0f, static_cast<float>(r.fb.width()), static_cast<float>(r.fb.height()));
-  return glm::unProject(win, r.cam.view, r.cam.projection, viewport);
+  return glm::unProjectZO(win, r.cam.view, r.cam.projection, viewport);   // reversed Z, GL_ZERO_TO_ONE
 }
 
 }  // namespace
@@ -322,10 +323,10 @@ TEST(GroundTruth, ImageFromCameraRays) {
           EXPECT_EQ(v, 1.0f);
           EXPECT_EQ(img.receives_light[i], 0);
           ++background;
-          disagree += d < 1.0f ? 1 : 0;
+          disagree += shaders::camera_depth::is_surface(d) ? 1 : 0;
           continue;
         }
-        if (d >= 1.0f) {
+        if (!shaders::camera_depth::is_surface(d)) {
           ++disagree;
           continue;
         }

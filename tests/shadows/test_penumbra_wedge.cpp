@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "shaders/camera_depth.h"
 #include "pipeline/image_io.h"
 #include "scene/builtin.h"
 #include "scene/procedural.h"
@@ -72,7 +73,7 @@ std::vector<float> target1(const Framebuffer& fb) { return fb.color(1).floats();
 // World point of a pixel from the depth buffer, in double (independent of the technique's).
 glm::dvec3 unproject(const Framebuffer& fb, const CameraMatrices& cam, int x, int y) {
   const double d = fb.depth(x, y);
-  const glm::dvec4 ndc((x + 0.5) / fb.width() * 2.0 - 1.0, (y + 0.5) / fb.height() * 2.0 - 1.0, 2.0 * d - 1.0, 1.0);
+  const glm::dvec4 ndc((x + 0.5) / fb.width() * 2.0 - 1.0, (y + 0.5) / fb.height() * 2.0 - 1.0, shaders::camera_depth::ndc_z(d), 1.0);
   const glm::dvec4 w = glm::inverse(glm::dmat4(cam.view_projection)) * ndc;
   return glm::dvec3(w) / w.w;
 }
@@ -225,7 +226,7 @@ EdgeCheck check_edge(const WedgeFrame& f, const PreparedScene& ps, const AreaLig
   EdgeCheck r;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      if (f.fb.depth(x, y) >= 1.0f) continue;
+      if (!shaders::camera_depth::is_surface(f.fb.depth(x, y))) continue;
       const glm::dvec3 p = unproject(f.fb, cam, x, y), q = back * p;
       if (std::abs(q.y) > 1e-3 || std::abs(q.x) > 4.0 || std::abs(q.z) > 6.0) continue;   // floor near the edge only
       const double truth = edge_visibility(light, p, yaw);
@@ -244,7 +245,7 @@ double mean_abs_diff(const std::vector<float>& a, const std::vector<float>& b, c
   double s = 0.0;
   int n = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (fb.depth_data()[i] >= 1.0f) continue;
+    if (!shaders::camera_depth::is_surface(fb.depth_data()[i])) continue;
     s += std::abs(static_cast<double>(std::clamp(a[i], 0.0f, 1.0f)) - std::clamp(b[i], 0.0f, 1.0f));
     ++n;
   }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "shaders/camera_depth.h"
 #include "scene/builtin.h"
 #include <glm/matrix.hpp>
 
@@ -51,9 +52,9 @@ std::vector<std::uint8_t> floor_pixels(const PreparedScene& ps, const std::vecto
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       const float d = depth[static_cast<std::size_t>(y * kW + x)];
-      if (!(d < 1.0f)) continue;
+      if (!shaders::camera_depth::is_surface(d)) continue;
       const glm::vec4 ndc((static_cast<float>(x) + 0.5f) / static_cast<float>(kW) * 2.0f - 1.0f,
-                          (static_cast<float>(y) + 0.5f) / static_cast<float>(kH) * 2.0f - 1.0f, 2.0f * d - 1.0f, 1.0f);
+                          (static_cast<float>(y) + 0.5f) / static_cast<float>(kH) * 2.0f - 1.0f, shaders::camera_depth::ndc_z(d), 1.0f);
       const glm::vec4 w = inv * ndc;
       m[static_cast<std::size_t>(y * kW + x)] = std::abs(w.y / w.w) < 0.02f;
     }
@@ -101,7 +102,7 @@ TEST(ShadowLod, CameraDepthIsTheFullMeshAndTheShadowDiffersSlightly) {
     int floor_px = 0, floor_shadow = 0, floor_differ = 0, bunny_px = 0, bunny_differ = 0;
     double floor_sum = 0.0, bunny_sum = 0.0;
     for (std::size_t i = 0; i < va.size(); ++i) {
-      if (!(da[i] < 1.0f)) continue;
+      if (!shaders::camera_depth::is_surface(da[i])) continue;
       const double e = std::abs(static_cast<double>(va[i]) - vb[i]);
       if (on_floor[i]) {
         ++floor_px;

@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "shaders/camera_depth.h"
 #include "pipeline/image_io.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
@@ -93,7 +94,7 @@ glm::vec3 unproject(const Framebuffer& fb, const CameraMatrices& cam, int x, int
   const float d = fb.depth(x, y);
   const float fx = static_cast<float>(x), fy = static_cast<float>(y);
   const float fw = static_cast<float>(fb.width()), fh = static_cast<float>(fb.height());
-  const glm::vec4 ndc((fx + 0.5f) / fw * 2.0f - 1.0f, (fy + 0.5f) / fh * 2.0f - 1.0f, 2.0f * d - 1.0f, 1.0f);
+  const glm::vec4 ndc((fx + 0.5f) / fw * 2.0f - 1.0f, (fy + 0.5f) / fh * 2.0f - 1.0f, shaders::camera_depth::ndc_z(d), 1.0f);
   const glm::vec4 w = glm::inverse(cam.view_projection) * ndc;
   return glm::vec3(w) / w.w;
 }
@@ -166,7 +167,7 @@ TEST(ShadowVolume, StencilCountEqualsCrossingsOnRandomRays) {
   int checked = 0, nonzero = 0;
   for (int y = 0; y < 120; y += 3)
     for (int x = 0; x < 160; x += 3) {
-      if (f.fb.depth(x, y) >= 1.0f) continue;
+      if (!shaders::camera_depth::is_surface(f.fb.depth(x, y))) continue;
       const glm::vec3 p = unproject(f.fb, cam, x, y);
       const glm::vec3 d = glm::vec3(L) - p;
       int count = 0;
@@ -276,7 +277,7 @@ TEST(ShadowVolume, MaskAgreesWithHighResolutionShadowMap) {
   int checked = 0, disagree = 0, shadowed = 0;
   for (int y = 1; y < 119; ++y)
     for (int x = 1; x < 159; ++x) {
-      if (sv.fb.depth(x, y) >= 1.0f) continue;
+      if (!shaders::camera_depth::is_surface(sv.fb.depth(x, y))) continue;
       // Near an edge of either mask: skip.
       bool edge = false;
       for (int dy = -1; dy <= 1; ++dy)
@@ -358,7 +359,7 @@ void expect_mask(const PreparedScene& ps, int w, int h, Oracle shadowed, int min
       int checked = 0, wrong = 0, dark = 0;
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
-          if (f.fb.depth(x, y) >= 1.0f) continue;
+          if (!shaders::camera_depth::is_surface(f.fb.depth(x, y))) continue;
           const glm::vec3 p = unproject(f.fb, cam, x, y);
           if (std::abs(p.y) > 1e-3f) continue;   // floor points only
           float margin = 0.0f;
