@@ -116,10 +116,10 @@ LodResult run_lod(const SweepOptions& o) {
         const Rendered got = render(lod, la, w, h);
         row.depth_identical = got.depth.size() == ref.depth.size() &&
                               std::memcmp(got.depth.data(), ref.depth.data(), got.depth.size() * sizeof(float)) == 0;
-        // Surface pixels: camera depth < 1 (the background never counts).
+        // Surface pixels (camera_depth::is_surface; the background never counts).
         std::vector<std::uint8_t> mask(ref.depth.size());
         for (std::size_t i = 0; i < mask.size(); ++i) {
-          mask[i] = ref.depth[i] < 1.0f ? 1 : 0;
+          mask[i] = shaders::camera_depth::is_surface(ref.depth[i]) ? 1 : 0;
           row.pixels_differ += mask[i] && got.vis[i] != ref.vis[i];
         }
         row.error = shadows::compare_visibility(got.vis.data(), ref.vis.data(), mask, w, h);
@@ -155,7 +155,7 @@ std::vector<std::string> write_lod_outputs(const SweepOptions& o, const LodResul
   md << "# Shadow-only silhouette LOD: the simplified caster against the full caster\n\n"
      << "The bunny (medium light, sphere radius 0.3) casts with a mesh simplified by meshoptimizer toward N triangles "
      << "(`--resolution N`) and receives on its full mesh. Error of the visibility against the same algorithm with the "
-     << "full caster, over the surface pixels (camera depth < 1); `depth` says whether the camera's depth buffer is the "
+     << "full caster, over the surface pixels (camera depth > 0: reversed Z); `depth` says whether the camera's depth buffer is the "
      << "full mesh's byte for byte. The floor's pixels show the cast shadow; the bunny's its self-shadowing (the full surface "
      << "under the LOD's shadow: where the LOD lies outside the full surface, it shadows it).\n\n";
   auto num = [](double v) { return stream_number(v); };

@@ -335,7 +335,7 @@ StressResult run_point(const StressPoint& pt, const shadows::PreparedScene& ps, 
     AlgoArgs z = a;
     z.algo = "sv-zfail";
     const Rendered zf = render(pt, ps, z, threads);
-    // Only surface pixels (depth < 1): a background ray that ends inside a volume at infinity
+    // Only surface pixels (camera_depth::is_surface): a background ray that ends inside a volume at infinity
     // stays counted by z-pass, which has no back cap to leave it by; nothing is lit there.
     std::size_t diff = 0, sky = 0;
     for (std::size_t i = 0; i < s.stencil.size(); ++i) {

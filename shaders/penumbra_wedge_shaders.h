@@ -585,7 +585,7 @@ struct WedgeFS {
 // The umbra estimate (report 3.2.1): z-fail volumes of the light centre counted into the float
 // visibility buffer, V = 1 - count, as blended +-1 (small integers: exact in float, in any
 // order). A z-fail count is the number of back faces behind the scene point minus the front
-// faces behind it. Caps are decided by the depth test (GEqual: "fails Less"), quads by the float
+// faces behind it. Caps are decided by the depth test (camera_depth::kFartherOrEqual: where kNearer fails), quads by the float
 // side test quad_side (see there): a quad covering the pixel lies behind p exactly when p is on
 // the eye's side of its plane, i.e. on the outer side of a front-facing quad, the inner side of a
 // back-facing one.

@@ -2,7 +2,7 @@
 // pixels a mask selects, and a heat map of the per-pixel error.
 //
 // Which pixels count: those with mask[i] != 0. Build the mask with receiver_mask(truth):
-// every surface pixel (camera depth < 1; background never counts), and with
+// every surface pixel (the truth's camera ray hit a triangle; background never counts), and with
 // exclude_unlit = true only those whose direct light from the emitter is not identically zero
 // (a surface turned away from the whole light, or behind a rect's emitting side, is dark
 // whatever its visibility, so a technique's value there does not show). Both images are

@@ -28,7 +28,8 @@ enum class Prepass : std::uint8_t {
 };
 
 // The depth of every object with LitVS's exact transform (world = model * p, then view-projection),
-// so that a later lit pass's depths equal these bit for bit and its LEqual test keeps exactly
+// so that a later lit pass's depths equal these bit for bit and its GEqual test
+// (camera_depth::kNearerOrEqual) keeps exactly
 // these surfaces; back faces culled.
 void depth_prepass(Pipeline& p, Framebuffer& fb, const PreparedScene& s, const CameraMatrices& cam, Prepass what);
 

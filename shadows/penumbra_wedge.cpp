@@ -153,11 +153,12 @@ bool eye_outside_volumes(const ObjectExtent& e, const glm::vec3& c, const glm::v
 // The state of every umbra and wedge draw: blended ONE + ONE into the visibility target only,
 // and GL_DEPTH_CLAMP. Depth clamp turns off near- and far-plane clipping (GL 4.6 §13.7) and
 // clamps fragment depth to [0, 1], which changes nothing for depths inside (every finite point
-// of the scene), puts points at infinity at depth 1, and keeps entry faces between the eye and
-// the near plane. It is needed for infinite volumes and wedges: with the infinite far plane a
-// point at infinity is only ~4 ulps inside the far plane (Everitt & Kilgard's epsilon), so a
-// vertex that clipping (at w ~ 0, near the horizon) leaves in float can fall outside it and
-// cut a far cap or wedge off at a random place along its edge.
+// of the scene), keeps points at infinity at depth 0 (the far end of the camera's reversed Z),
+// and keeps entry faces between the eye and the near plane. It was needed for infinite volumes
+// and wedges under OpenGL's depth convention, where a point at infinity was only ~4 ulps inside
+// the far plane (Everitt & Kilgard's epsilon) and a vertex that clipping (at w ~ 0, near the
+// horizon) left in float could fall outside it and cut a far cap or wedge off; under reversed
+// Z such points have clip z = 0 exactly, and the clamp stays for the entry faces.
 DrawState additive_visibility_state() {
   DrawState st = shaders::camera_depth::camera_state();
   st.raster.depth_clamp = true;
