@@ -430,9 +430,9 @@ std::vector<std::string> write_walkthrough(const WalkthroughOptions& o) {
   for (const auto& em : r.history.emitted) {
     md << "In pass `" << em.pass << "`, draw " << em.draw << ", it emitted " << em.primitives.size()
        << " primitives (EmitVertex / EndPrimitive). z-fail closes the volume: the triangle itself as the front cap (its depth "
-          "pushed back by 2^-22 of w, so that it never lies in front of the lit surface: compare its z with the vertex stage's), "
-          "the triangle pushed to infinity (w = 0) as the back cap, and two triangles per silhouette edge, from the edge to "
-          "the edge at infinity:\n\n"
+          "pushed back: its clip z scaled by 1 - 2^-20, so that it never lies in front of the lit surface; the camera's depth is "
+          "reversed Z, nearer is larger: compare its z with the vertex stage's), the triangle pushed to infinity (w = 0, clip "
+          "z = 0: depth 0) as the back cap, and two triangles per silhouette edge, from the edge to the edge at infinity:\n\n"
        << "| # | kind | clip-space vertices |\n|---|---|---|\n";
     for (std::size_t i = 0; i < em.primitives.size(); ++i) {
       const RecordedPrimitive& pr = em.primitives[i];
