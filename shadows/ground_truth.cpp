@@ -101,6 +101,10 @@ struct RayStart {
   // above the tangent plane on this side is blocked by the surface itself.
   glm::dvec3 normal{0.0};
   glm::dvec3 point{0.0};
+  // Whether a ray to `target` leaves by that side (always, without a side).
+  bool above(const glm::vec3& target) const {
+    return normal == glm::dvec3(0.0) || glm::dot(normal, glm::dvec3(target) - point) > 0.0;
+  }
 };
 
 // Rays from one origin to `n` emitter points; returns how many are unoccluded. With `lit`,
@@ -109,7 +113,6 @@ int count_unoccluded(RTCScene scene, const RayStart& start, const EmitterFrame& 
                      glm::vec2 rotation, bool rotate, unsigned mask, std::uint8_t* lit_flags = nullptr) {
   ShadowContext sc;
   init_shadow_context(sc, start.geom, start.prim);
-  const bool sided = start.normal != glm::dvec3(0.0);
   RTCRay16 r;
   alignas(64) int valid[kPacket];
   bool above[kPacket];
@@ -124,7 +127,7 @@ int count_unoccluded(RTCScene scene, const RayStart& start, const EmitterFrame& 
         const glm::vec2 uk = rotate ? cranley_patterson(u[base + k], rotation) : u[base + k];
         const glm::vec3 target = frame.point(uk);
         d = target - origin;
-        if (sided) above[k] = glm::dot(start.normal, glm::dvec3(target) - start.point) > 0.0;
+        above[k] = start.above(target);
       }
       valid[k] = above[k] ? -1 : 0;
       r.org_x[k] = origin.x;
@@ -477,7 +480,7 @@ PixelTruth GroundTruth::trace_pixel(int width, int height, int x, int y, const C
     r.target = frame.point(r.u);
     r.lit = lit[static_cast<std::size_t>(k)] != 0;
     if (r.lit) continue;
-    if (po.start.normal != glm::dvec3(0.0) && !(glm::dot(po.start.normal, glm::dvec3(r.target) - po.start.point) > 0.0)) {
+    if (!po.start.above(r.target)) {
       // Not above the tangent plane: the surface's own triangle blocks it.
       r.object = po.object;
       r.triangle = po.start.prim;
